@@ -1,0 +1,1 @@
+"""BDD back ends behind one narrow protocol (oxidd default, dd.cudd with reordering)."""

@@ -1,0 +1,1 @@
+"""SLUGS formats: .structuredslugs and .slugsin importers and exporters."""

@@ -1,0 +1,1 @@
+"""stride.runtime — executes emitted controllers: belief, coordination, locomotion, robots, sim."""

@@ -1,0 +1,61 @@
+"""The ``stride`` command line.
+
+Each subcommand lives in its own module under ``stride/commands`` and registers itself here; a
+subcommand appears only once it works. User errors are reported through stride's diagnostics
+(``file:line:col``, the line, a caret), never as a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+
+import stride
+from stride.dsl.diagnostics import StrideError, render_all, use_colour
+
+Command = Callable[[argparse.Namespace], int]
+
+# (name, module) pairs; each module defines ``register(subparsers) -> None`` which sets
+# ``func`` on its parser.
+_COMMANDS: list[str] = []
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="stride",
+        description=(
+            "stride compiles mission files and GR(1) specifications into certified controllers."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"stride {stride.__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    import importlib
+
+    for name in _COMMANDS:
+        module = importlib.import_module(f"stride.commands.{name}")
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    func: Command | None = getattr(args, "func", None)
+    if func is None:
+        parser.print_help()
+        return 0
+    try:
+        return func(args)
+    except StrideError as err:
+        print(render_all(err.diagnostics, colour=use_colour(sys.stderr)), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("stride: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

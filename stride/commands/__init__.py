@@ -1,0 +1,1 @@
+"""Subcommands of the stride command line, one module each."""
