@@ -1,0 +1,1 @@
+"""Robots: SDF reading, Pinocchio models and MuJoCo specs for Cassie and the quadrotor."""
