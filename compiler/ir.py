@@ -309,7 +309,8 @@ class Game:
         return result
 
     def with_section(self, section: Section, conjuncts: Iterable[Conjunct]) -> Game:
-        return replace(self, **{section.value: tuple(conjuncts)}, _index={})
+        changes: dict[str, object] = {section.value: tuple(conjuncts), "_index": {}}
+        return replace(self, **changes)  # type: ignore[arg-type]
 
     def conjuncts(self) -> Iterator[tuple[Section, int, Conjunct]]:
         for section in Section:

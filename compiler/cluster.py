@@ -1,0 +1,82 @@
+"""Clustered transition relations and early quantification.
+
+A transition relation ρ = C1 ∧ … ∧ Cn is kept as clusters: conjuncts are and-ed together in order
+until a cluster would exceed ``limit`` nodes.  The relational product with a target T,
+
+    ∃Q. (C1 ∧ … ∧ Cn ∧ T),
+
+is then computed as a chain of relational products in which each variable of Q is quantified
+right after the last cluster that mentions it (early quantification), so the full relation is
+never built.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from stride.compiler.bdd.protocol import Function, Manager, VarSet
+
+
+@dataclass
+class Clusters:
+    mgr: Manager
+    parts: list[Function]
+    quantified: frozenset[int]
+    """The variables this relation's products quantify (its next-state variables)."""
+    _schedule: list[VarSet] = field(default_factory=list)
+    _first: VarSet | None = None
+
+    def __post_init__(self) -> None:
+        supports = [self.mgr.support(p) & self.quantified for p in self.parts]
+        later: set[int] = set()
+        schedule: list[frozenset[int]] = [frozenset()] * len(self.parts)
+        for i in reversed(range(len(self.parts))):
+            schedule[i] = frozenset(supports[i] - later)
+            later |= supports[i]
+        self._schedule = [self.mgr.varset(s) for s in schedule]
+        # variables no cluster mentions can go at once
+        self._first = self.mgr.varset(self.quantified - later)
+        self._only_target = frozenset(self.quantified - later)
+
+    def node_count(self) -> int:
+        return sum(self.mgr.node_count(p) for p in self.parts)
+
+    def conjunction(self) -> Function:
+        f = self.mgr.true
+        for p in self.parts:
+            f = f & p
+        return f
+
+    def exists_and(self, target: Function) -> Function:
+        """∃Q. (ρ ∧ target) by early quantification."""
+        mgr = self.mgr
+        assert self._first is not None
+        f = mgr.exists(target, self._first) if self._only_target else target
+        for part, q in zip(self.parts, self._schedule, strict=True):
+            f = mgr.and_exists(part, f, q)
+        return f
+
+
+def make_clusters(
+    mgr: Manager, conjuncts: Sequence[Function], quantified: Sequence[int], limit: int
+) -> Clusters:
+    """Group ``conjuncts`` (in order) into clusters of at most ``limit`` nodes each (a single
+    larger conjunct forms its own cluster); constant-true conjuncts are dropped."""
+    parts: list[Function] = []
+    current = mgr.true
+    for c in conjuncts:
+        if c == mgr.true:
+            continue
+        if current == mgr.true:
+            current = c
+            continue
+        candidate = current & c
+        if mgr.node_count(candidate) <= limit:
+            current = candidate
+        else:
+            parts.append(current)
+            current = c
+    if current != mgr.true or not parts:
+        parts.append(current)
+    return Clusters(mgr, parts, frozenset(quantified))

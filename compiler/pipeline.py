@@ -1,0 +1,97 @@
+"""The orchestrator: named stages over a game, each callable and testable alone.
+
+    load ──▶ Game IR ──encode──▶ SymbolicGame ──solve──▶ Solution ──extract──▶ Machine
+
+:func:`load` reads any input stride accepts (``.structuredslugs``, ``.slugsin``, mission files
+once the language exists) into a Game; :func:`check` runs encode and solve and reports the
+verdict with timings and BDD statistics.
+"""
+
+from __future__ import annotations
+
+import resource
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from stride.compiler.bdd import make_manager
+from stride.compiler.encode import SymbolicGame, encode
+from stride.compiler.ir import Game, InitSemantics
+from stride.compiler.solve import Solution, solve
+from stride.dsl.diagnostics import Diagnostic, StrideError
+
+Progress = Callable[[str], None]
+
+GAME_SUFFIXES = (".structuredslugs", ".slugsin")
+
+
+def load(path: str | Path) -> Game:
+    """Read a game from a file, chosen by its suffix."""
+    p = Path(path)
+    if p.suffix in GAME_SUFFIXES:
+        from stride.compiler.slugs import load_game
+
+        return load_game(p)
+    raise StrideError(Diagnostic.error(
+        f"cannot tell what kind of file '{p}' is",
+        hint="stride reads .structuredslugs and .slugsin files",
+    ))
+
+
+@dataclass
+class CheckResult:
+    game: Game
+    sym: SymbolicGame
+    solution: Solution
+    backend: str
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def realizable(self) -> bool:
+        return self.solution.realizable
+
+    def summary(self) -> dict[str, object]:
+        s = self.solution.stats
+        return {
+            "game": self.game.name,
+            "realizable": self.realizable,
+            "init": self.solution.init_semantics.value,
+            "backend": self.backend,
+            "seconds": round(sum(self.timings.values()), 6),
+            "timings": {k: round(v, 6) for k, v in self.timings.items()},
+            "variables": {"env": len(self.game.env_vars), "sys": len(self.game.sys_vars)},
+            "bdd": {
+                **self.sym.stats,
+                "winning_nodes": s.winning_nodes,
+                "peak_live_nodes": s.peak_live_nodes,
+            },
+            "iterations": {"z": s.z_iterations, "y": s.y_iterations, "x": s.x_iterations},
+            "peak_rss_mb": round(peak_rss_mb(), 1),
+        }
+
+
+def peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def check(
+    game: Game,
+    *,
+    backend: str = "oxidd",
+    init: InitSemantics = InitSemantics.FORALL_EXISTS,
+    ordering: str = "interleave",
+    reordering: bool | None = None,
+    strategy: bool = True,
+    progress: Progress | None = None,
+) -> CheckResult:
+    """Encode and solve ``game``; ``strategy`` records what extraction needs."""
+    timings: dict[str, float] = {}
+    mgr = make_manager(backend, reordering=reordering)
+    t0 = time.perf_counter()
+    sym = encode(game, mgr, ordering=ordering, progress=progress)
+    timings["encode"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    solution = solve(sym, init=init, progress=progress, strategy=strategy)
+    timings["solve"] = time.perf_counter() - t0
+    return CheckResult(game, sym, solution, backend, timings)

@@ -1,0 +1,160 @@
+"""The symbolic GR(1) solver.
+
+Winning region (Piterman, Pnueli, Sa'ar 2006; thesis §2.2), with Gj and Ji over the transition:
+
+    W = νZ. ⋀j μY. ⋁i νX. cpre((Gj ∧ Z′) ∨ Y′ ∨ (¬Ji ∧ X′))
+    cpre(T) = ∀e′. (ρe → ∃s′. (ρs ∧ T))             (Mealy: the system answers knowing e′)
+
+Realizability: ``forall-exists`` ∀e. (∃s. θe) → ∃s. (θe ∧ θs ∧ W);
+``robotics`` ∀e ∀s. (θe ∧ θs) → W.
+
+In the last iteration of Z every νX fixpoint is recorded as a strategy entry (j, r, i): the states
+X_{j,r,i} it newly covers and the target it was computed for.  The system, pursuing goal j in a
+state first covered by entry (j, r, i), answers with a move into that target; reaching Gj ∧ Z′
+switches the memory to j + 1.  (Every X_{j,r,i} is covered by entries up to (j, r, i), so a play
+that never reaches the goal nor a lower ring eventually stays in one entry with ¬Ji forever, and
+the environment has broken its assumption i.)
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from stride.compiler.bdd.protocol import Function
+from stride.compiler.encode import SymbolicGame
+from stride.compiler.ir import InitSemantics
+
+Progress = Callable[[str], None]
+
+
+@dataclass
+class StrategyEntry:
+    goal: int
+    ring: int
+    assumption: int
+    states: Function
+    """Current states this entry covers first."""
+    target: Function
+    """(Gj ∧ Z′) ∨ Y′ ∨ (¬Ji ∧ X′): the moves this entry allows, over current and next bits."""
+
+
+@dataclass
+class SolveStats:
+    z_iterations: int = 0
+    y_iterations: int = 0
+    x_iterations: int = 0
+    seconds: float = 0.0
+    winning_nodes: int = 0
+    peak_live_nodes: int = 0
+
+    def as_dict(self) -> dict[str, float | int]:
+        return dict(self.__dict__)
+
+
+@dataclass
+class Solution:
+    """The outcome of :func:`solve`; ``realizable`` decides which fields are meaningful."""
+
+    sym: SymbolicGame
+    realizable: bool
+    winning: Function
+    init_semantics: InitSemantics
+    entries: list[StrategyEntry] = field(default_factory=list)
+    stats: SolveStats = field(default_factory=SolveStats)
+
+    @property
+    def num_goals(self) -> int:
+        return len(self.sym.sys_live)
+
+
+def cpre(sym: SymbolicGame, target: Function) -> Function:
+    """∀e′. (ρe → ∃s′. (ρs ∧ target)) = ¬∃e′. (ρe ∧ ¬∃s′. (ρs ∧ target))."""
+    a = sym.sys_trans.exists_and(target)
+    return ~sym.env_trans.exists_and(~a)
+
+
+def winning_initial(sym: SymbolicGame, winning: Function, semantics: InitSemantics) -> bool:
+    mgr = sym.mgr
+    sys_cur = mgr.varset(sym.state_vars("sys"))
+    if semantics is InitSemantics.ROBOTICS:
+        return bool((sym.env_init & sym.sys_init & ~winning) == mgr.false)
+    # ∀e. (∃s. θe) → ∃s. (θe ∧ θs ∧ W)
+    env_ok = mgr.exists(sym.env_init, sys_cur)
+    good = mgr.exists(sym.env_init & sym.sys_init & winning, sys_cur)
+    return bool((env_ok & ~good) == mgr.false)
+
+
+class Interrupted(Exception):
+    """Raised when a solve is stopped (Ctrl-C) between fixpoint steps."""
+
+
+def solve(
+    sym: SymbolicGame,
+    *,
+    init: InitSemantics = InitSemantics.FORALL_EXISTS,
+    progress: Progress | None = None,
+    strategy: bool = True,
+) -> Solution:
+    """Solve the GR(1) game; record strategy entries when ``strategy`` is set."""
+    mgr = sym.mgr
+    t0 = time.perf_counter()
+    stats = SolveStats()
+    goals, assumptions = sym.sys_live, sym.env_live
+    z = mgr.true
+    entries: list[StrategyEntry] = []
+    while True:
+        stats.z_iterations += 1
+        z_next = sym.prime(z)
+        new_z = mgr.true
+        record: list[StrategyEntry] = []
+        for j, g in enumerate(goals):
+            reach_goal = g & z_next
+            y = mgr.false
+            ring = 0
+            covered = mgr.false
+            while True:
+                stats.y_iterations += 1
+                live = reach_goal | sym.prime(y)
+                new_y = mgr.false
+                for i, a in enumerate(assumptions):
+                    x = z
+                    not_a = ~a
+                    while True:
+                        stats.x_iterations += 1
+                        target = live | (not_a & sym.prime(x))
+                        new_x = cpre(sym, target)
+                        if new_x == x:
+                            break
+                        x = new_x
+                    if strategy:
+                        fresh = x & ~covered
+                        if fresh != mgr.false:
+                            record.append(StrategyEntry(j, ring, i, fresh, target))
+                        covered = covered | x
+                    new_y = new_y | x
+                ring += 1
+                if new_y == y:
+                    break
+                y = new_y
+            new_z = new_z & y
+            if progress:
+                progress(
+                    f"Z iteration {stats.z_iterations}, goal {j + 1}/{len(goals)}: "
+                    f"{ring} rings, |Y| = {mgr.node_count(y)} nodes"
+                )
+        stats.peak_live_nodes = max(stats.peak_live_nodes, mgr.live_nodes())
+        if new_z == z:
+            entries = record
+            break
+        z = new_z
+    stats.seconds = time.perf_counter() - t0
+    stats.winning_nodes = mgr.node_count(z)
+    realizable = winning_initial(sym, z, init)
+    if progress:
+        progress(
+            f"fixpoint after {stats.z_iterations} Z iterations in {stats.seconds:.3f} s: "
+            f"{'realizable' if realizable else 'unrealizable'}"
+        )
+    return Solution(sym, realizable, z, init, entries, stats)
