@@ -21,6 +21,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any, cast
 
 from stride.compiler import bitvec as bv
 from stride.compiler.bdd.protocol import Function, Manager, Renaming, VarSet
@@ -51,7 +52,7 @@ from stride.compiler.ir import (
 )
 from stride.dsl.diagnostics import Diagnostic, Span, StrideError
 
-ORDERINGS = ("interleave", "declaration")
+ORDERINGS = ("interleave", "declaration", "blocks", "sift")
 
 
 @dataclass(frozen=True)
@@ -229,7 +230,7 @@ def variable_order(game: Game, ordering: str) -> list[tuple[str, int]]:
         raise ValueError(f"unknown variable ordering {ordering!r}; choose one of {ORDERINGS}")
     widths = {v.name: bits_for(v.domain) for v in game.variables}
     slots: list[tuple[str, int]] = []
-    if ordering == "declaration":
+    if ordering in ("declaration", "blocks", "sift"):
         for v in game.variables:
             slots += [(v.name, k) for k in reversed(range(widths[v.name]))]
         return slots
@@ -465,20 +466,37 @@ def encode(
     mgr: Manager,
     *,
     ordering: str = "interleave",
-    cluster_limit: int = 2000,
+    cluster_limit: int = 100_000,
+    levels: Sequence[str] | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> SymbolicGame:
     """Encode ``game`` on ``mgr`` (a fresh manager).  User errors raise :class:`StrideError`
-    with a diagnostic at the offending conjunct."""
+    with a diagnostic at the offending conjunct.
+
+    ``levels`` fixes the BDD variable order explicitly, top first, by bit names ``x.k`` and
+    ``x'.k`` (as :func:`sifted_levels` returns); otherwise ``ordering`` chooses it."""
     import time
 
     t0 = time.perf_counter()
     slots = variable_order(game, ordering)
     cur: dict[str, dict[int, int]] = {v.name: {} for v in game.variables}
     nxt: dict[str, dict[int, int]] = {v.name: {} for v in game.variables}
-    for name, k in slots:
-        cur[name][k] = mgr.add_var(f"{name}.{k}")
-        nxt[name][k] = mgr.add_var(f"{name}'.{k}")
+    if levels is None:
+        levels = []
+        if ordering == "blocks":  # per variable: its current bits, then its next bits
+            for v in game.variables:
+                ks = [k for n, k in slots if n == v.name]
+                levels += [f"{v.name}.{k}" for k in ks] + [f"{v.name}'.{k}" for k in ks]
+        else:
+            for name, k in slots:
+                levels += [f"{name}.{k}", f"{name}'.{k}"]
+    wanted = {f"{name}.{k}" for name, k in slots} | {f"{name}'.{k}" for name, k in slots}
+    if set(levels) != wanted or len(levels) != len(wanted):
+        raise ValueError("the level order must name every bit of the game exactly once")
+    for label in levels:
+        base, bit = label.rsplit(".", 1)
+        primed = base.endswith("'") and base[:-1] in nxt
+        (nxt if primed else cur)[base[:-1] if primed else base][int(bit)] = mgr.add_var(label)
     bits = {
         v.name: VarBits(
             v,
@@ -591,3 +609,19 @@ def _diagnostic(message: str, conjunct: Conjunct) -> Diagnostic:
     label = f" (in {conjunct.label})" if conjunct.label else ""
     span: Span | None = conjunct.span
     return Diagnostic.error(message + label, span)
+
+
+def sifted_levels(game: Game, *, seconds_hint: Callable[[str], None] | None = None) -> list[str]:
+    """A variable order found by CUDD's sifting on the game's relations: encode on a CUDD
+    manager with dynamic reordering on, sift once more, read the levels (bit names, top
+    first)."""
+    from stride.compiler.bdd import make_manager
+
+    mgr = make_manager("cudd", reordering=True)
+    sym = encode(game, mgr, ordering="declaration")
+    keep = (sym.env_trans_bdd(), sym.sys_trans_bdd())
+    cast(Any, mgr).reorder()
+    levels = [mgr.var_name(i) for i in mgr.level_order()]
+    if seconds_hint:
+        seconds_hint(f"sifting: ρe {mgr.node_count(keep[0])}, ρs {mgr.node_count(keep[1])} nodes")
+    return levels

@@ -15,8 +15,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from stride.compiler.bdd import make_manager
-from stride.compiler.encode import SymbolicGame, encode
+from stride.compiler.bdd import Manager, make_manager
+from stride.compiler.encode import SymbolicGame, encode, sifted_levels
 from stride.compiler.ir import Game, InitSemantics
 from stride.compiler.solve import Solution, solve
 from stride.dsl.diagnostics import Diagnostic, StrideError
@@ -75,12 +75,46 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+AUTO_SIFT_NODES = 5_000
+"""``auto`` ordering: when the relations (ρe + ρs nodes) under the static interleaved order are
+larger than this, a sifted order is tried too, and the one with smaller relations is kept."""
+
+
+def encode_ordered(
+    game: Game,
+    mgr: Manager,
+    ordering: str,
+    *,
+    reordering: bool | None = None,
+    progress: Progress | None = None,
+) -> SymbolicGame:
+    """Encode under an ordering heuristic: a static one, ``sift`` (CUDD's sifting finds the
+    order) or ``auto`` (static interleaved, re-encoded sifted when the relations are large)."""
+    if ordering == "sift":
+        levels = sifted_levels(game, seconds_hint=progress)
+        return encode(game, mgr, levels=levels, progress=progress)
+    if ordering != "auto":
+        return encode(game, mgr, ordering=ordering, progress=progress)
+    sym = encode(game, mgr, ordering="interleave", progress=progress)
+    size = sym.stats["env_trans_nodes"] + sym.stats["sys_trans_nodes"]
+    if size <= AUTO_SIFT_NODES or mgr.name == "cudd" and reordering is not False:
+        return sym
+    if progress:
+        progress(f"relations have {size} nodes under the static order; sifting for a better one")
+    levels = sifted_levels(game, seconds_hint=progress)
+    fresh = make_manager(mgr.name, reordering=reordering)
+    sifted = encode(game, fresh, levels=levels, progress=progress)
+    if sifted.stats["env_trans_nodes"] + sifted.stats["sys_trans_nodes"] < size:
+        return sifted
+    return sym
+
+
 def check(
     game: Game,
     *,
     backend: str = "oxidd",
     init: InitSemantics = InitSemantics.FORALL_EXISTS,
-    ordering: str = "interleave",
+    ordering: str = "auto",
     reordering: bool | None = None,
     strategy: bool = True,
     progress: Progress | None = None,
@@ -89,7 +123,7 @@ def check(
     timings: dict[str, float] = {}
     mgr = make_manager(backend, reordering=reordering)
     t0 = time.perf_counter()
-    sym = encode(game, mgr, ordering=ordering, progress=progress)
+    sym = encode_ordered(game, mgr, ordering, reordering=reordering, progress=progress)
     timings["encode"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     solution = solve(sym, init=init, progress=progress, strategy=strategy)

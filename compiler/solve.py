@@ -104,13 +104,13 @@ def solve(
     goals, assumptions = sym.sys_live, sym.env_live
     z = mgr.true
     entries: list[StrategyEntry] = []
+    previous_x: dict[tuple[int, int, int], Function] = {}
     while True:
         stats.z_iterations += 1
-        z_next = sym.prime(z)
-        new_z = mgr.true
+        z_start = z
         record: list[StrategyEntry] = []
         for j, g in enumerate(goals):
-            reach_goal = g & z_next
+            reach_goal = g & sym.prime(z)
             y = mgr.false
             ring = 0
             covered = mgr.false
@@ -119,15 +119,19 @@ def solve(
                 live = reach_goal | sym.prime(y)
                 new_y = mgr.false
                 for i, a in enumerate(assumptions):
-                    x = z
+                    # warm start: Z only shrinks, so last iteration's X for (j, ring, i) bounds
+                    # this one from above
+                    bound = previous_x.get((j, ring, i), z) & z
+                    x = bound
                     not_a = ~a
                     while True:
                         stats.x_iterations += 1
                         target = live | (not_a & sym.prime(x))
-                        new_x = cpre(sym, target)
+                        new_x = cpre(sym, target) & bound
                         if new_x == x:
                             break
                         x = new_x
+                    previous_x[(j, ring, i)] = x
                     if strategy:
                         fresh = x & ~covered
                         if fresh != mgr.false:
@@ -135,20 +139,21 @@ def solve(
                         covered = covered | x
                     new_y = new_y | x
                 ring += 1
-                if new_y == y:
+                # done when Y is a fixpoint, or already covers Z (more rings change nothing)
+                if new_y == y or (z & ~new_y) == mgr.false:
+                    y = new_y
                     break
                 y = new_y
-            new_z = new_z & y
+            z = z & y  # later goals of this iteration work in the smaller Z (still ⊇ W)
             if progress:
                 progress(
                     f"Z iteration {stats.z_iterations}, goal {j + 1}/{len(goals)}: "
-                    f"{ring} rings, |Y| = {mgr.node_count(y)} nodes"
+                    f"{ring} rings, |Z| = {mgr.node_count(z)} nodes"
                 )
         stats.peak_live_nodes = max(stats.peak_live_nodes, mgr.live_nodes())
-        if new_z == z:
+        if z == z_start:
             entries = record
             break
-        z = new_z
     stats.seconds = time.perf_counter() - t0
     stats.winning_nodes = mgr.node_count(z)
     realizable = winning_initial(sym, z, init)

@@ -22,14 +22,18 @@ Function: TypeAlias = Any
 
 @runtime_checkable
 class VarSet(Protocol):
-    """A prepared set of variables for quantification (a cube in most back ends)."""
+    """A prepared set of variables for quantification (a cube in most back ends).
+
+    Only the manager that prepared it may use it."""
 
     vars: frozenset[int]
 
 
 @runtime_checkable
 class Renaming(Protocol):
-    """A prepared simultaneous variable-to-variable substitution."""
+    """A prepared simultaneous variable-to-variable substitution (``pairs`` sorted by source).
+
+    Only the manager that prepared it may use it."""
 
     pairs: tuple[tuple[int, int], ...]
 
@@ -68,7 +72,8 @@ class Manager(Protocol):
         ...
 
     def renaming(self, pairs: Mapping[int, int] | Sequence[tuple[int, int]]) -> Renaming:
-        """A simultaneous substitution ``x ↦ y`` for each pair; sources must be distinct."""
+        """A simultaneous substitution ``x ↦ y`` for each pair; sources must be distinct
+        (:class:`ValueError` otherwise), targets need not be, so ``{x: y, y: x}`` swaps."""
         ...
 
     def rename(self, f: Function, renaming: Renaming) -> Function: ...
@@ -80,17 +85,20 @@ class Manager(Protocol):
     def support(self, f: Function) -> frozenset[int]: ...
 
     def sat_count(self, f: Function, over: Sequence[int]) -> int:
-        """The number of assignments to ``over`` (a superset of the support) satisfying ``f``."""
+        """The number of assignments to ``over`` (a superset of the support) satisfying ``f``,
+        exact.  :class:`ValueError` if ``over`` repeats a variable or misses the support."""
         ...
 
     def pick(self, f: Function, over: Sequence[int]) -> dict[int, bool] | None:
         """The least satisfying assignment to ``over`` in the order given: each variable in turn
         takes ``False`` if that still leaves ``f`` satisfiable.  Deterministic across back ends.
-        ``None`` when ``f`` is false.  ``over`` must cover the support of ``f``."""
+        ``None`` when ``f`` is false.  ``over`` must cover the support of ``f``
+        (:class:`ValueError` otherwise)."""
         ...
 
     def node_count(self, f: Function) -> int:
-        """Inner nodes of ``f`` plus its terminals, as the back end counts them."""
+        """Inner nodes of ``f`` plus its terminals, as the back end counts them (one terminal
+        with complement edges, i.e. oxidd's default and cudd; two for oxidd's plain BDDs)."""
         ...
 
     def live_nodes(self) -> int:

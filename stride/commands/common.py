@@ -18,8 +18,9 @@ def add_solver_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--init", choices=[s.value for s in InitSemantics],
                    default=InitSemantics.FORALL_EXISTS.value,
                    help="initial-state semantics (default: forall-exists, as SLUGS)")
-    p.add_argument("--order", choices=ORDERINGS, default="interleave",
-                   help="static BDD variable order heuristic (default: interleave)")
+    p.add_argument("--order", choices=("auto", *ORDERINGS), default="auto",
+                   help="BDD variable order heuristic (default: auto — the static interleaved "
+                        "order, or a sifted one when the relations are large)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
 
 

@@ -1,0 +1,136 @@
+"""Back-end-independent pieces of the BDD adapters: argument checks and the least pick.
+
+Both adapters answer :meth:`~stride.compiler.bdd.protocol.Manager.pick` with the same
+assignment, because the answer is defined by the function and the order alone:
+
+    pick(f, (v₁, …, vₙ)) = (b₁, …, bₙ)  with
+    bₖ = False  if  f|_{v₁=b₁, …, vₖ₋₁=bₖ₋₁, vₖ=False} ≢ ⊥,  else True,
+
+i.e. the lexicographically least satisfying assignment when False < True and v₁ is the most
+significant position.  When ``over`` lists variables in level order (top first) the least
+assignment is found by one walk from the root (:func:`least_path`); otherwise by successive
+cofactors (:func:`least_by_cofactors`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any
+
+Function = Any
+
+
+def check_index(index: int, num_vars: int) -> None:
+    """Raise :class:`ValueError` unless ``0 <= index < num_vars``."""
+    if not isinstance(index, int) or isinstance(index, bool) or not 0 <= index < num_vars:
+        raise ValueError(
+            f"BDD variable {index!r} does not exist: the manager has {num_vars} variables "
+            f"(indices 0..{num_vars - 1})"
+        )
+
+
+def check_indices(indices: Iterable[int], num_vars: int) -> frozenset[int]:
+    """The indices as a set, each checked by :func:`check_index`."""
+    out = frozenset(indices)
+    for i in out:
+        check_index(i, num_vars)
+    return out
+
+
+def renaming_pairs(
+    pairs: Mapping[int, int] | Sequence[tuple[int, int]], num_vars: int
+) -> tuple[tuple[int, int], ...]:
+    """Normalise a substitution ``x ↦ y`` to sorted pairs; sources must be distinct.
+
+    Targets need not be distinct (``x ↦ z, y ↦ z`` is a legitimate substitution), and a target
+    may be a source (``x ↦ y, y ↦ x`` swaps: the substitution is simultaneous).
+    """
+    items = list(pairs.items()) if isinstance(pairs, Mapping) else [tuple(p) for p in pairs]
+    seen: set[int] = set()
+    for item in items:
+        if len(item) != 2:
+            raise ValueError(f"a renaming pair must be (source, target), got {item!r}")
+        src, dst = item
+        check_index(src, num_vars)
+        check_index(dst, num_vars)
+        if src in seen:
+            raise ValueError(f"variable {src} is renamed twice in one renaming")
+        seen.add(src)
+    return tuple(sorted((int(s), int(d)) for s, d in items))
+
+
+def check_over(over: Sequence[int], num_vars: int) -> None:
+    """``over`` must list existing variables, each once."""
+    if len(set(over)) != len(over):
+        raise ValueError(f"the variables to count or pick over repeat a variable: {list(over)}")
+    for i in over:
+        check_index(i, num_vars)
+
+
+def uncovered_error(f_support: Iterable[int], over: Sequence[int]) -> ValueError:
+    """The error for a pick or count whose ``over`` misses part of the support."""
+    missing = sorted(set(f_support) - set(over))
+    return ValueError(
+        f"the function depends on variables {missing} that are not among those to count or "
+        f"pick over {list(over)}"
+    )
+
+
+def least_path(
+    f: Function,
+    over: Sequence[int],
+    top_var: Callable[[Function], int | None],
+    cofactors: Callable[[Function], tuple[Function, Function]],
+    false: Function,
+    true: Function,
+) -> dict[int, bool] | None:
+    """The least assignment by one root-to-true walk; ``over`` must be in level order.
+
+    With ``over`` sorted by level, a variable vₖ that is not the top variable of the current
+    node lies above it and does not occur below, so bₖ = False; at the top variable the walk
+    takes the low edge whenever the low cofactor is not ⊥.  ``cofactors(g)`` returns
+    ``(g|_{top=False}, g|_{top=True})``; ``top_var(g)`` is ``None`` at a terminal.
+    Returns ``None`` when the walk cannot reach ⊤ through ``over`` (the caller decides why).
+    """
+    if f == false:
+        return None
+    out: dict[int, bool] = {}
+    g = f
+    for v in over:
+        if top_var(g) == v:
+            low, high = cofactors(g)
+            if low == false:
+                out[v] = True
+                g = high
+            else:
+                out[v] = False
+                g = low
+        else:
+            out[v] = False
+    return out if g == true else None
+
+
+def least_by_cofactors(
+    f: Function,
+    over: Sequence[int],
+    cofactor: Callable[[Function, int, bool], Function],
+    false: Function,
+    true: Function,
+) -> dict[int, bool] | None:
+    """The least assignment in any order by successive cofactors (module docstring).
+
+    Returns ``None`` if ``f`` is ⊥ or if ``over`` does not cover the support of ``f``.
+    """
+    if f == false:
+        return None
+    out: dict[int, bool] = {}
+    g = f
+    for v in over:
+        low = cofactor(g, v, False)
+        if low == false:
+            out[v] = True
+            g = cofactor(g, v, True)
+        else:
+            out[v] = False
+            g = low
+    return out if g == true else None

@@ -1,0 +1,1 @@
+"""Hypothesis strategies for stride's data types (random small games: :mod:`strategies.games`)."""
