@@ -10,7 +10,6 @@ import pytest
 from hypothesis import assume, given, settings
 from reference.explicit_gr1 import solve as reference_solve
 from strategies.games import games
-
 from stride.compiler.bdd import make_manager
 from stride.compiler.core import unrealizable_core
 from stride.compiler.encode import ORDERINGS, encode
