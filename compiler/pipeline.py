@@ -117,15 +117,17 @@ def check(
     ordering: str = "auto",
     reordering: bool | None = None,
     strategy: bool = True,
+    reachable: bool = True,
     progress: Progress | None = None,
 ) -> CheckResult:
-    """Encode and solve ``game``; ``strategy`` records what extraction needs."""
+    """Encode and solve ``game``; ``strategy`` records what extraction needs; ``reachable``
+    solves inside the reachable states (same verdict; the winning region is W ∩ Reach)."""
     timings: dict[str, float] = {}
     mgr = make_manager(backend, reordering=reordering)
     t0 = time.perf_counter()
     sym = encode_ordered(game, mgr, ordering, reordering=reordering, progress=progress)
     timings["encode"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    solution = solve(sym, init=init, progress=progress, strategy=strategy)
+    solution = solve(sym, init=init, progress=progress, strategy=strategy, reachable=reachable)
     timings["solve"] = time.perf_counter() - t0
     return CheckResult(game, sym, solution, backend, timings)

@@ -86,8 +86,17 @@ def winning_initial(sym: SymbolicGame, winning: Function, semantics: InitSemanti
     return bool((env_ok & ~good) == mgr.false)
 
 
-class Interrupted(Exception):
-    """Raised when a solve is stopped (Ctrl-C) between fixpoint steps."""
+def reachable_states(sym: SymbolicGame) -> Function:
+    """μR. (θe ∧ θs) ∨ post(R), post(R) = (∃V. R ∧ ρe ∧ ρs)[V′ ↦ V]: every state some play
+    from an initial state can visit, whoever moves."""
+    mgr = sym.mgr
+    trans = sym.env_trans_bdd() & sym.sys_trans_bdd()
+    reach = frontier = sym.env_init & sym.sys_init
+    while frontier != mgr.false:
+        post = sym.unprime(mgr.and_exists(trans, frontier, sym.all_cur))
+        frontier = post & ~reach
+        reach = reach | post
+    return reach
 
 
 def solve(
@@ -96,13 +105,20 @@ def solve(
     init: InitSemantics = InitSemantics.FORALL_EXISTS,
     progress: Progress | None = None,
     strategy: bool = True,
+    reachable: bool = False,
 ) -> Solution:
-    """Solve the GR(1) game; record strategy entries when ``strategy`` is set."""
+    """Solve the GR(1) game; record strategy entries when ``strategy`` is set.
+
+    With ``reachable`` the fixpoint runs inside the states reachable from the initial states
+    (Z starts there instead of at ``true``): every successor of a reachable state is
+    reachable, so the result is exactly W ∩ Reach, the verdict is the same, and the
+    strategy covers every state a play can visit — usually at a fraction of the cost.
+    """
     mgr = sym.mgr
     t0 = time.perf_counter()
     stats = SolveStats()
     goals, assumptions = sym.sys_live, sym.env_live
-    z = mgr.true
+    z = reachable_states(sym) if reachable else mgr.true
     entries: list[StrategyEntry] = []
     previous_x: dict[tuple[int, int, int], Function] = {}
     while True:

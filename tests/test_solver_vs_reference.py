@@ -22,7 +22,7 @@ from stride.compiler.bdd import make_manager
 from stride.compiler.counter import CounterStrategy
 from stride.compiler.encode import encode
 from stride.compiler.ir import Game, InitSemantics
-from stride.compiler.solve import solve
+from stride.compiler.solve import reachable_states, solve
 from stride.compiler.strategy import extract, minimise
 
 
@@ -50,15 +50,19 @@ def _lasso_ok(game: Game, play) -> bool:  # type: ignore[no-untyped-def]
 
 
 @pytest.mark.parametrize("backend", ["oxidd", "cudd"])
-@settings(max_examples=60)
+@settings(max_examples=50)
 @given(game=games(max_bits=8))
 def test_symbolic_matches_reference(backend: str, game: Game) -> None:
     ref = reference_solve(game)
-    for semantics in InitSemantics:
+    for semantics, reachable in itertools.product(InitSemantics, (False, True)):
         sym = encode(game, make_manager(backend))
-        sol = solve(sym, init=semantics)
+        sol = solve(sym, init=semantics, reachable=reachable)
         assert sol.realizable == ref.realizable(semantics), semantics
-        assert symbolic_winning(sym, sol.winning) == ref.winning
+        if reachable:  # exactly W ∩ Reach
+            reach = symbolic_winning(sym, reachable_states(sym))
+            assert symbolic_winning(sym, sol.winning) == ref.winning & reach
+        else:
+            assert symbolic_winning(sym, sol.winning) == ref.winning
         if sol.realizable:
             machine, _ = extract(sol)
             assert check_machine(game, machine, semantics) == []
