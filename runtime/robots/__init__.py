@@ -1,1 +1,18 @@
-"""Robots: SDF reading, Pinocchio models and MuJoCo specs for Cassie and the quadrotor."""
+"""Robots: SDF reading, Pinocchio models and MuJoCo specs for Cassie and the quadrotor.
+
+* :mod:`.sdf`, :mod:`.urdf` read robot descriptions (stdlib XML); :mod:`.assets` finds
+  example-robot-data's files;
+* :mod:`.tree` turns a description into one kinematic tree with loop closures, from which
+  :mod:`.pinocchio_model` builds the Pinocchio model and :mod:`.mujoco_model` the ``MjSpec``;
+* :mod:`.cassie` and :mod:`.quadrotor` are the two robots;
+* :mod:`.ik` is the damped-least-squares inverse kinematics (loops, limits, CoM and feet);
+* :mod:`.scene` builds MuJoCo scenes from plain geometry, :mod:`.pipm_mujoco` simulates the
+  prismatic inverted pendulum, :mod:`.render` renders offscreen and writes PNG/GIF/MP4.
+
+Importing this package chooses MuJoCo's OpenGL back end (:mod:`.gl`) before ``mujoco`` is
+imported, unless ``MUJOCO_GL`` is already set.
+"""
+
+from stride.runtime.robots import gl as _gl
+
+_gl.configure()
