@@ -611,6 +611,11 @@ def _diagnostic(message: str, conjunct: Conjunct) -> Diagnostic:
     return Diagnostic.error(message + label, span)
 
 
+SIFT_MAX_SWAPS = 200_000
+"""Bound on the variable swaps of one CUDD reordering while searching an order (CUDD's default
+is 2,000,000; the bound keeps the search to seconds on the thesis' largest games)."""
+
+
 def sifted_levels(game: Game, *, seconds_hint: Callable[[str], None] | None = None) -> list[str]:
     """A variable order found by CUDD's sifting on the game's relations: encode on a CUDD
     manager with dynamic reordering on, sift once more, read the levels (bit names, top
@@ -618,6 +623,7 @@ def sifted_levels(game: Game, *, seconds_hint: Callable[[str], None] | None = No
     from stride.compiler.bdd import make_manager
 
     mgr = make_manager("cudd", reordering=True)
+    cast(Any, mgr).dd_bdd.configure(max_swaps=SIFT_MAX_SWAPS)
     sym = encode(game, mgr, ordering="declaration")
     keep = (sym.env_trans_bdd(), sym.sys_trans_bdd())
     cast(Any, mgr).reorder()

@@ -80,6 +80,34 @@ AUTO_SIFT_NODES = 5_000
 larger than this, a sifted order is tried too, and the one with smaller relations is kept."""
 
 
+SIFT_SECONDS = 12.0
+"""``auto`` ordering: the time the search for a sifted order may take."""
+
+
+def sifted_levels_within(game: Game, seconds: float) -> list[str] | None:
+    """:func:`sifted_levels` in a forked child process, given up after ``seconds`` (CUDD's
+    sifting cannot be interrupted in-process); ``None`` when it did not finish."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork")
+    receiver, sender = ctx.Pipe(duplex=False)
+
+    def child() -> None:
+        try:
+            sender.send(sifted_levels(game))
+        except BaseException:  # the parent falls back to the static order
+            sender.send(None)
+
+    proc = ctx.Process(target=child, daemon=True)
+    proc.start()
+    levels: list[str] | None = None
+    if receiver.poll(seconds):
+        levels = receiver.recv()
+    proc.kill()
+    proc.join()
+    return levels
+
+
 def encode_ordered(
     game: Game,
     mgr: Manager,
@@ -100,8 +128,13 @@ def encode_ordered(
     if size <= AUTO_SIFT_NODES or mgr.name == "cudd" and reordering is not False:
         return sym
     if progress:
-        progress(f"relations have {size} nodes under the static order; sifting for a better one")
-    levels = sifted_levels(game, seconds_hint=progress)
+        progress(f"relations have {size} nodes under the static order; sifting for a better one "
+                 f"(at most {SIFT_SECONDS:.0f} s)")
+    levels = sifted_levels_within(game, SIFT_SECONDS)
+    if levels is None:
+        if progress:
+            progress("sifting did not finish in time; keeping the static order")
+        return sym
     fresh = make_manager(mgr.name, reordering=reordering)
     sifted = encode(game, fresh, levels=levels, progress=progress)
     if sifted.stats["env_trans_nodes"] + sifted.stats["sys_trans_nodes"] < size:

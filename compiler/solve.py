@@ -90,10 +90,10 @@ def reachable_states(sym: SymbolicGame) -> Function:
     """μR. (θe ∧ θs) ∨ post(R), post(R) = (∃V. R ∧ ρe ∧ ρs)[V′ ↦ V]: every state some play
     from an initial state can visit, whoever moves."""
     mgr = sym.mgr
-    trans = sym.env_trans_bdd() & sym.sys_trans_bdd()
+    rho_e, rho_s = sym.env_trans_bdd(), sym.sys_trans_bdd()  # never ρe ∧ ρs: it can explode
     reach = frontier = sym.env_init & sym.sys_init
     while frontier != mgr.false:
-        post = sym.unprime(mgr.and_exists(trans, frontier, sym.all_cur))
+        post = sym.unprime(mgr.and_exists(rho_s, frontier & rho_e, sym.all_cur))
         frontier = post & ~reach
         reach = reach | post
     return reach

@@ -12,7 +12,7 @@ import sys
 from collections.abc import Callable, Sequence
 
 import stride
-from stride.dsl.diagnostics import StrideError, render_all, use_colour
+from stride.dsl.diagnostics import Diagnostic, StrideError, render_all, use_colour
 
 Command = Callable[[argparse.Namespace], int]
 
@@ -50,6 +50,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except StrideError as err:
         print(render_all(err.diagnostics, colour=use_colour(sys.stderr)), file=sys.stderr)
         return 2
+    except MemoryError as err:
+        detail = f" ({err})" if str(err) else ""
+        print(render_all([Diagnostic.error(
+            f"the BDD back end ran out of memory{detail}",
+            hint="try the other back end (--bdd cudd reorders dynamically) or another "
+                 "variable order (--order sift|interleave|declaration)",
+        )], colour=use_colour(sys.stderr)), file=sys.stderr)
+        return 3
     except KeyboardInterrupt:
         print("stride: interrupted", file=sys.stderr)
         return 130
