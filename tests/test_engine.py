@@ -163,3 +163,19 @@ def test_cli_export_round_trip(thesis_specs, tmp_path) -> None:  # type: ignore[
     assert res.returncode == 0, res.stderr
     again = _stride("check", str(out), "--json")
     assert json.loads(again.stdout)["realizable"] is True
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_cleanly(thesis_specs) -> None:  # type: ignore[no-untyped-def]
+    import signal
+    import time
+
+    spec = thesis_specs / "navigation/Belief_Evasion_coarse_cdc_map.structuredslugs"
+    proc = subprocess.Popen([sys.executable, "-m", "stride", "check", str(spec), "--order",
+                             "interleave"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
