@@ -12,7 +12,7 @@ never built.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from stride.compiler.bdd.protocol import Function, Manager, VarSet
@@ -46,6 +46,13 @@ class Clusters:
         f = self.mgr.true
         for p in self.parts:
             f = f & p
+        return f
+
+    def restrict(self, assignment: Mapping[int, bool]) -> Function:
+        """The relation's cofactor by a (partial) assignment, built part by part."""
+        f = self.mgr.true
+        for part in self.parts:
+            f = f & self.mgr.restrict(part, assignment)
         return f
 
     def exists_and(self, target: Function) -> Function:

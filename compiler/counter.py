@@ -110,8 +110,6 @@ class CounterStrategy:
         self.names = [v.name for v in sym.game.variables]
         self.env_next_bits = _bits_msb_first(sym, self.env_names, True)
         self.sys_next_bits = _bits_msb_first(sym, self.sys_names, True)
-        self.rho_e = sym.env_trans_bdd()
-        self.rho_s = sym.sys_trans_bdd()
 
     # ------------------------------------------------------------------------------------
     def _mode_of(self, state: dict[int, bool], prefer_j: int | None = None) -> int | None:
@@ -141,9 +139,9 @@ class CounterStrategy:
         g, a = sym.sys_live[mode.j], sym.env_live[i]
         u = (~g | sym.prime(mode.z_below)) & sym.prime(mode.y) & (a | sym.prime(below))
         u_s = mgr.restrict(u, state)
-        rho_s = mgr.restrict(self.rho_s, state)
+        rho_s = sym.sys_trans.restrict(state)
         bad = mgr.exists(rho_s & ~u_s, sym.sys_next)
-        good = mgr.restrict(self.rho_e, state) & ~bad
+        good = sym.env_trans.restrict(state) & ~bad
         choice = mgr.pick(good, self.env_next_bits)
         assert choice is not None, "counter-strategy has no move in a losing state"
         return choice
@@ -200,7 +198,7 @@ class CounterStrategy:
             if system is not None:
                 answer = system(state, inp)
             else:
-                answer = mgr.pick(mgr.restrict(self.rho_s, {**state, **inp}), self.sys_next_bits)
+                answer = mgr.pick(sym.sys_trans.restrict({**state, **inp}), self.sys_next_bits)
             if answer is None:
                 last = sym.decode(inp, self.env_names, primed=True)
                 return Play(steps, "deadlock", None, blocked, last)

@@ -625,9 +625,9 @@ def sifted_levels(game: Game, *, seconds_hint: Callable[[str], None] | None = No
     mgr = make_manager("cudd", reordering=True)
     cast(Any, mgr).dd_bdd.configure(max_swaps=SIFT_MAX_SWAPS)
     sym = encode(game, mgr, ordering="declaration")
-    keep = (sym.env_trans_bdd(), sym.sys_trans_bdd())
     cast(Any, mgr).reorder()
     levels = [mgr.var_name(i) for i in mgr.level_order()]
     if seconds_hint:
-        seconds_hint(f"sifting: ρe {mgr.node_count(keep[0])}, ρs {mgr.node_count(keep[1])} nodes")
+        seconds_hint(f"sifting: ρe {sym.env_trans.node_count()}, "
+                     f"ρs {sym.sys_trans.node_count()} nodes")
     return levels

@@ -90,10 +90,15 @@ def reachable_states(sym: SymbolicGame) -> Function:
     """μR. (θe ∧ θs) ∨ post(R), post(R) = (∃V. R ∧ ρe ∧ ρs)[V′ ↦ V]: every state some play
     from an initial state can visit, whoever moves."""
     mgr = sym.mgr
-    rho_e, rho_s = sym.env_trans_bdd(), sym.sys_trans_bdd()  # never ρe ∧ ρs: it can explode
+    # never ρe ∧ ρs, nor a partitioned ρ whole: either can explode; the frontier keeps
+    # every intermediate product small
+    parts = sym.env_trans.parts + sym.sys_trans.parts
     reach = frontier = sym.env_init & sym.sys_init
     while frontier != mgr.false:
-        post = sym.unprime(mgr.and_exists(rho_s, frontier & rho_e, sym.all_cur))
+        f = frontier
+        for part in parts[:-1]:
+            f = f & part
+        post = sym.unprime(mgr.and_exists(parts[-1], f, sym.all_cur))
         frontier = post & ~reach
         reach = reach | post
     return reach

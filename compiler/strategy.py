@@ -74,13 +74,11 @@ class Extractor:
         self.sys_next_bits = _bits_msb_first(sym, self.sys_names, True)
         self.sys_cur_bits = _bits_msb_first(sym, self.sys_names, False)
         self.env_cur_bits = _bits_msb_first(sym, self.env_names, False)
-        self.rho_e = sym.env_trans_bdd()
-        self.rho_s = sym.sys_trans_bdd()
         z_next = sym.prime(solution.winning)
         self.reach = [g & z_next for g in sym.sys_live]
         self.entries: list[list[tuple[Function, Function]]] = [[] for _ in sym.sys_live]
         for e in solution.entries:
-            self.entries[e.goal].append((e.states, self.rho_s & e.target))
+            self.entries[e.goal].append((e.states, e.target))
 
     def _answer(self, state: dict[int, bool], goal: int, inp: dict[int, bool]
                 ) -> tuple[dict[int, bool], int]:
@@ -88,7 +86,8 @@ class Extractor:
         for states, move in self.entries[goal]:
             if mgr.restrict(states, state) == mgr.false:
                 continue
-            options = mgr.restrict(move, {**state, **inp})
+            here = {**state, **inp}
+            options = self.sym.sys_trans.restrict(here) & mgr.restrict(move, here)
             if options == mgr.false:
                 break
             towards = mgr.restrict(self.reach[goal], {**state, **inp})
@@ -156,7 +155,7 @@ class Extractor:
         while queue:
             n = queue.popleft()
             state, goal = states[n], goals[n]
-            allowed = mgr.restrict(self.rho_e, state)
+            allowed = sym.env_trans.restrict(state)
             for inp in enumerate_assignments(sym, allowed, self.env_next_bits):
                 answer, new_goal = self._answer(state, goal, inp)
                 succ = {to_cur[b]: v for b, v in {**inp, **answer}.items()}
