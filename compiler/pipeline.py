@@ -24,6 +24,7 @@ from stride.dsl.diagnostics import Diagnostic, StrideError
 Progress = Callable[[str], None]
 
 GAME_SUFFIXES = (".structuredslugs", ".slugsin")
+MISSION_SUFFIX = ".stride"
 
 
 def load(path: str | Path) -> Game:
@@ -33,9 +34,13 @@ def load(path: str | Path) -> Game:
         from stride.compiler.slugs import load_game
 
         return load_game(p)
+    if p.suffix == MISSION_SUFFIX:
+        from stride.compiler.abstractions import load_mission
+
+        return load_mission(str(p))
     raise StrideError(Diagnostic.error(
         f"cannot tell what kind of file '{p}' is",
-        hint="stride reads .structuredslugs and .slugsin files",
+        hint="stride reads .stride missions, .structuredslugs and .slugsin files",
     ))
 
 
@@ -130,13 +135,13 @@ def encode_ordered(
     if progress:
         progress(f"relations have {size} nodes under the static order; sifting for a better one "
                  f"(at most {SIFT_SECONDS:.0f} s)")
-    levels = sifted_levels_within(game, SIFT_SECONDS)
-    if levels is None:
+    found = sifted_levels_within(game, SIFT_SECONDS)
+    if found is None:
         if progress:
             progress("sifting did not finish in time; keeping the static order")
         return sym
     fresh = make_manager(mgr.name, reordering=reordering)
-    sifted = encode(game, fresh, levels=levels, progress=progress)
+    sifted = encode(game, fresh, levels=found, progress=progress)
     if sifted.stats["env_trans_nodes"] + sifted.stats["sys_trans_nodes"] < size:
         return sifted
     return sym

@@ -123,7 +123,7 @@ class Extractor:
     def extract(self, progress: Callable[[str], None] | None = None,
                 limit: int | None = None) -> tuple[Machine, ExtractStats]:
         t0 = time.perf_counter()
-        sym, mgr = self.sym, self.mgr
+        sym = self.sym
         cur_bits = self.env_cur_bits + self.sys_cur_bits
         to_cur = {n: c for vb in sym.bits.values() for c, n in zip(vb.cur, vb.nxt, strict=True)}
         index: dict[tuple[tuple[bool, ...], int], int] = {}
