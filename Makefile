@@ -6,7 +6,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.stride-installed
 SYSSTAMP := $(VENV)/.stride-sysdeps
-DEBS := libosmesa6 libgl1 libegl1 clang
+DEBS := libosmesa6 libgl1 libegl1 clang libclang-rt-14-dev ffmpeg
 
 .PHONY: setup sysdeps demo test lint typecheck pytest bench generated clean
 
@@ -18,7 +18,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[dev,bench]'
 	@touch $@
 
-$(SYSSTAMP): $(STAMP)
+$(SYSSTAMP): $(STAMP) Makefile
 	@bash tools/sysdeps.sh $(DEBS)
 	@touch $@
 

@@ -10,7 +10,7 @@ from hypothesis import assume, given, settings
 from strategies.games import games
 from stride.compiler.bdd import make_manager
 from stride.compiler.encode import ExprEncoder, encode
-from stride.compiler.ir import EnumDomain, Game, Section, Var, walk
+from stride.compiler.ir import EnumDomain, Game, IntDomain, Section, Var, walk
 from stride.compiler.slugs import (
     parse_slugsin,
     parse_structuredslugs,
@@ -54,6 +54,7 @@ def _plain(game: Game) -> bool:
     )
     return env_live_ok and all(
         not isinstance(v.domain, EnumDomain) and v.name.isidentifier() and v.domain.size() > 1
+        and not (isinstance(v.domain, IntDomain) and v.domain.lo < 0)  # SLUGS shifts these
         for v in game.variables
     )
 

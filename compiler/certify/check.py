@@ -1,0 +1,288 @@
+"""The certificate: the emitted machine is a winning controller for its game.
+
+Checks, in order (each failure is a compiler bug, reported with a counterexample trace):
+
+1. shape: the machine's variables are the game's, its values lie in their domains, every edge's
+   label is its successor's input part and no node has two edges for one input;
+2. initial nodes satisfy θe ∧ θs, and there is one for every environment valuation with
+   ∃s. θe (forall-exists semantics) or every state satisfying θe ∧ θs (robotics);
+3. every edge keeps ρe and ρs (vectorised evaluation over all edges);
+4. every reachable node answers every input ρe allows: the number of valid next inputs that ρe
+   allows at the node's state (a BDD count in the certifier's own encoding) equals its number
+   of edges — with 1 and 3 this means the edge labels are exactly the allowed inputs;
+5. liveness: for each Gj, drop the edges satisfying Gj; no non-trivial strongly connected
+   component of the reachable rest may contain, for every Ji, an edge satisfying Ji.
+
+Ji and Gj are judged on edges (source values current, target values next).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+from stride.compiler.certify import graph
+from stride.compiler.certify.evaluate import EvaluationError, SymbolTable, evaluate
+from stride.compiler.certify.symbolic import Encoding
+from stride.compiler.ir import Conjunct, Game, InitSemantics, Section, conj
+from stride.compiler.machine import Machine
+from stride.dsl.diagnostics import Diagnostic, Note, StrideError
+
+TRACE_LIMIT = 30
+"""Longest trace printed in a diagnostic (its middle is elided)."""
+
+
+class CertificationError(StrideError):
+    """The emitted machine breaks its game: a bug in stride, never in the user's spec."""
+
+
+@dataclass
+class CertifyReport:
+    nodes: int
+    edges: int
+    reachable: int
+    seconds: float = 0.0
+    timings: dict[str, float] = field(default_factory=dict)
+
+    def summary(self) -> str:
+        return (f"certified: {self.reachable} reachable of {self.nodes} nodes, {self.edges} edges "
+                f"in {self.seconds:.3f} s")
+
+
+def conjunct_name(section: Section, k: int, c: Conjunct) -> str:
+    text = f"{section.slugs_name} #{k}"
+    return f"{text} '{c.label}'" if c.label else text
+
+
+class _Certifier:
+    def __init__(self, game: Game, machine: Machine, init: InitSemantics) -> None:
+        self.game, self.m, self.init = game, machine, init
+        formulas = [c.formula for _, _, c in game.conjuncts()]
+        self.table = SymbolTable(game.variables, formulas)
+        self.timings: dict[str, float] = {}
+
+    # -- reporting ---------------------------------------------------------------------------
+
+    def describe(self, node: int) -> str:
+        vals = ", ".join(f"{k}={v}" for k, v in self.m.valuation(node).items())
+        return f"node {node} (goal {self.m.goal[node]}): {vals}"
+
+    def trace_notes(self, nodes: list[int], title: str) -> list[Note]:
+        shown = nodes if len(nodes) <= TRACE_LIMIT else (
+            nodes[: TRACE_LIMIT // 2] + [-1] + nodes[-TRACE_LIMIT // 2:])
+        lines = [f"{title} ({len(nodes)} nodes):"]
+        for n in shown:
+            lines.append("  ..." if n == -1 else "  " + self.describe(n))
+        return [Note("\n".join(lines))]
+
+    def fail(self, message: str, conjunct: Conjunct | None = None,
+             trace: list[int] | None = None, title: str = "trace from an initial node",
+             extra: list[str] = ()) -> CertificationError:  # type: ignore[assignment]
+        notes = self.trace_notes(trace, title) if trace else []
+        notes += [Note(x) for x in extra]
+        return CertificationError(Diagnostic.error(
+            f"compiler bug: the controller for '{self.game.name}' {message}",
+            conjunct.span if conjunct else None, notes=notes,
+            hint="this is a bug in stride, not in your specification; please report it with "
+                 "the specification (the controller was not trusted)",
+        ))
+
+    # -- set-up ------------------------------------------------------------------------------
+
+    def shape(self) -> None:
+        m, g = self.m, self.game
+        if [(v.name, v.domain, v.owner) for v in m.variables] != [
+                (v.name, v.domain, v.owner) for v in g.variables]:
+            raise self.fail("has other variables than its game")
+        if list(m.inputs) != [v.name for v in g.env_vars] or list(m.outputs) != [
+                v.name for v in g.sys_vars]:
+            raise self.fail("orders its inputs or outputs unlike the game")
+        try:
+            self.cols = self.table.columns(m.variables, m.values)
+        except EvaluationError as err:
+            raise self.fail(f"has a node value outside its domain: {err}") from None
+        start = [0]
+        src: list[int] = []
+        dst: list[int] = []
+        for n, out in enumerate(m.edges):
+            for k, (_, succ) in enumerate(out):
+                if not 0 <= succ < m.num_nodes:
+                    raise self.fail(f"has an edge from node {n} to a missing node {succ}")
+                if k and out[k - 1][0] == out[k][0]:
+                    raise self.fail(f"has two edges for one input at node {n}")
+                src.append(n)
+                dst.append(succ)
+            start.append(len(src))
+        self.start, self.target = start, dst
+        self.src = np.asarray(src, dtype=np.int64)
+        self.dst = np.asarray(dst, dtype=np.int64)
+        in_pos = [k for k, v in enumerate(m.variables) if v.owner == "env"]
+        for j, p in enumerate(in_pos):
+            var = m.variables[p]
+            try:
+                labels = np.fromiter((self.table.number(var, lbl[j]) for out in m.edges
+                                      for lbl, _ in out), dtype=np.int64, count=len(src))
+            except EvaluationError as err:
+                raise self.fail(f"has an edge label outside its domain: {err}") from None
+            bad = np.flatnonzero(labels != self.cols[var.name][self.dst])
+            if bad.size:
+                e = int(bad[0])
+                raise self.fail(f"has an edge {src[e]} -> {dst[e]} whose label is not the "
+                                f"successor's value of '{var.name}'")
+        self.edge_cur = {k: c[self.src] for k, c in self.cols.items()}
+        self.edge_nxt = {k: c[self.dst] for k, c in self.cols.items()}
+        seen, self.parent = graph.reachable(start, dst, list(dict.fromkeys(m.initial)))
+        self.seen = np.asarray(seen, dtype=np.bool_)
+        self.reach_nodes = [n for n in range(m.num_nodes) if seen[n]]
+
+    def holds(self, c: Conjunct, cur: dict[str, npt.NDArray[np.int64]],
+              nxt: dict[str, npt.NDArray[np.int64]], length: int) -> npt.NDArray[np.bool_]:
+        try:
+            return evaluate(c.formula, self.table, cur, nxt, length).astype(np.bool_)
+        except EvaluationError as err:
+            raise CertificationError(Diagnostic.error(
+                f"cannot certify '{self.game.name}': {err}", c.span)) from None
+
+    # -- checks ------------------------------------------------------------------------------
+
+    def initial(self) -> None:
+        init = np.asarray(sorted(set(self.m.initial)), dtype=np.int64)
+        cur = {k: c[init] for k, c in self.cols.items()}
+        for section in (Section.ENV_INIT, Section.SYS_INIT):
+            for k, c in enumerate(self.game.section(section)):
+                ok = self.holds(c, cur, {}, len(init))
+                if not ok.all():
+                    n = int(init[int(np.flatnonzero(~ok)[0])])
+                    raise self.fail(f"starts in node {n}, which breaks "
+                                    f"{conjunct_name(section, k, c)}", c, [n])
+        names = [v.name for v in self.game.variables]
+        env = [v.name for v in self.game.env_vars]
+        enc = Encoding(self.game.variables, (), self.table)
+        theta_e = enc.formula(conj(c.formula for c in self.game.env_init)) & enc.valid(names, False)
+        cur_bits = [b for n in names for b in enc.bits[(n, False)]]
+        if self.init is InitSemantics.FORALL_EXISTS:
+            sys_bits = [b for v in self.game.sys_vars for b in enc.bits[(v.name, False)]]
+            wanted = enc.mgr.exists(theta_e, enc.mgr.varset(sys_bits))
+            have = {tuple(self.m.values[n][p] for p, v in enumerate(self.m.variables)
+                          if v.owner == "env") for n in init.tolist()}
+            count = enc.mgr.sat_count(wanted, [b for n in env for b in enc.bits[(n, False)]])
+            what = "initial environment valuations with ∃s. θe"
+        else:
+            theta_s = enc.formula(conj(c.formula for c in self.game.sys_init))
+            count = enc.mgr.sat_count(theta_e & theta_s, cur_bits)
+            have = {self.m.values[n] for n in init.tolist()}
+            what = "states satisfying θe ∧ θs"
+        if len(have) != count:
+            raise self.fail(f"has initial nodes for {len(have)} of the {count} {what}")
+
+    def safety(self) -> None:
+        for section in (Section.ENV_SAFETY, Section.SYS_SAFETY):
+            for k, c in enumerate(self.game.section(section)):
+                ok = self.holds(c, self.edge_cur, self.edge_nxt, len(self.src))
+                if not ok.all():
+                    e = int(np.flatnonzero(~ok)[0])
+                    s, d = int(self.src[e]), int(self.dst[e])
+                    raise self.fail(f"takes the edge {s} -> {d}, which breaks "
+                                    f"{conjunct_name(section, k, c)}", c,
+                                    graph.path_to(self.parent, s) + [d])
+
+    def complete(self) -> None:
+        env = [v.name for v in self.game.env_vars]
+        enc = Encoding(self.game.variables, env, self.table)
+        mgr = enc.mgr
+        rho_e = enc.formula(conj(c.formula for c in self.game.env_safety)) & enc.valid(env, True)
+        support = mgr.support(rho_e)
+        nxt_bits = [b for n in env for b in enc.bits[(n, True)]]
+        cur_vars = [(p, v.name) for p, v in enumerate(self.m.variables)
+                    if support & set(enc.bits[(v.name, False)])]
+        cache: dict[tuple[object, ...], int] = {}
+        for n in self.reach_nodes:
+            vals = self.m.values[n]
+            key = tuple(vals[p] for p, _ in cur_vars)
+            count = cache.get(key)
+            if count is None:
+                assignment: dict[int, bool] = {}
+                for p, name in cur_vars:
+                    assignment.update(enc.assignment(name, False, enc.code_of(name, vals[p])))
+                count = cache[key] = mgr.sat_count(mgr.restrict(rho_e, assignment), nxt_bits)
+            if count != len(self.m.edges[n]):
+                assignment = {}
+                for p, name in cur_vars:
+                    assignment.update(enc.assignment(name, False, enc.code_of(name, vals[p])))
+                allowed = mgr.restrict(rho_e, assignment)
+                for lbl, _ in self.m.edges[n]:
+                    cube = mgr.true
+                    for name, value in zip(env, lbl, strict=True):
+                        cube = cube & enc.code_cube(name, True, enc.code_of(name, value))
+                    allowed = allowed & ~cube
+                pick = mgr.pick(allowed, nxt_bits)
+                extra = []
+                if pick is not None:
+                    move = ", ".join(f"{name}'={self._decode(enc, name, pick)}" for name in env)
+                    extra.append(f"an allowed input without an edge: {move}")
+                raise self.fail(f"does not answer every input ρe allows at node {n} "
+                                f"({len(self.m.edges[n])} edges, ρe allows {count})",
+                                trace=graph.path_to(self.parent, n), extra=extra)
+
+    def _decode(self, enc: Encoding, name: str, pick: dict[int, bool]) -> object:
+        code = sum(1 << b for b, idx in enumerate(enc.bits[(name, True)]) if pick.get(idx))
+        var = enc.vars[name]
+        return var.domain.values()[code] if code < var.domain.size() else f"code {code}"
+
+    def live(self) -> None:
+        if not self.game.sys_liveness:
+            return
+        reach_edge = self.seen[self.src]
+        js = [self.holds(c, self.edge_cur, self.edge_nxt, len(self.src)) & reach_edge
+              for c in self.game.env_liveness]
+        for j, gc in enumerate(self.game.sys_liveness):
+            g = self.holds(gc, self.edge_cur, self.edge_nxt, len(self.src))
+            keep = reach_edge & ~g
+            comp = np.asarray(graph.strongly_connected(self.start, self.target, keep.tolist(),
+                                                       self.reach_nodes), dtype=np.int64)
+            if not keep.any():
+                continue
+            internal = keep & (comp[self.src] == comp[self.dst])
+            bad = set(np.unique(comp[self.src[internal]]).tolist())
+            for ji in js:
+                bad &= set(np.unique(comp[self.src[internal & ji]]).tolist())
+            if bad:
+                c0 = min(bad)
+                raise self._lasso(j, gc, c0, comp, internal, js)
+
+    def _lasso(self, j: int, gc: Conjunct, c0: int, comp: npt.NDArray[np.int64],
+               internal: npt.NDArray[np.bool_], js: list[npt.NDArray[np.bool_]]
+               ) -> CertificationError:
+        allowed = (internal & (comp[self.src] == c0)).tolist()
+        entry = int(self.src[int(np.flatnonzero(internal & (comp[self.src] == c0))[0])])
+        stem = graph.path_to(self.parent, entry)
+        cycle = [entry]
+        here = entry
+        for ji in [*js, None]:
+            goal = ({int(k) for k in np.flatnonzero(ji & np.asarray(allowed))} if ji is not None
+                    else {k for k in range(len(allowed)) if allowed[k] and self.target[k] == entry})
+            edges = graph.bfs_within(self.start, self.target, allowed, here, goal)
+            assert edges is not None, "a strongly connected component reaches all its edges"
+            cycle += [self.target[k] for k in edges]
+            here = cycle[-1]
+        return self.fail(
+            f"lets a run satisfy every environment liveness assumption while missing "
+            f"{conjunct_name(Section.SYS_LIVENESS, j, gc)} forever", gc,
+            stem, extra=["then forever the cycle: " + " -> ".join(map(str, cycle)),
+                         *(self.describe(n) for n in dict.fromkeys(cycle[:TRACE_LIMIT]))])
+
+
+def certify(game: Game, machine: Machine,
+            init: InitSemantics = InitSemantics.FORALL_EXISTS) -> CertifyReport:
+    """Check ``machine`` against ``game``; raises :class:`CertificationError` on a violation."""
+    t0 = time.perf_counter()
+    c = _Certifier(game, machine, init)
+    for name, stage in (("shape", c.shape), ("initial", c.initial), ("safety", c.safety),
+                        ("complete", c.complete), ("live", c.live)):
+        t = time.perf_counter()
+        stage()
+        c.timings[name] = time.perf_counter() - t
+    return CertifyReport(machine.num_nodes, machine.num_edges, len(c.reach_nodes),
+                         time.perf_counter() - t0, c.timings)

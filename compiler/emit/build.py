@@ -1,0 +1,83 @@
+"""The compile pipeline: load → check → extract (→ minimise) → certify → emit."""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from stride.compiler.certify import CertifyReport, certify
+from stride.compiler.emit import Provenance, Tables, build_tables, emit
+from stride.compiler.ir import Game, InitSemantics
+from stride.compiler.machine import Machine
+from stride.compiler.pipeline import check, load
+from stride.compiler.strategy import extract, minimise
+from stride.dsl.diagnostics import Diagnostic, StrideError
+
+Progress = Callable[[str], None]
+
+
+class Unrealizable(StrideError):
+    """The specification has no controller (diagnosed; see ``stride explain``)."""
+
+
+@dataclass
+class Compiled:
+    game: Game
+    machine: Machine
+    tables: Tables
+    files: dict[str, str]
+    report: CertifyReport
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+def compile_game(game: Game, name: str, provenance: Provenance, *,
+                 backend: str = "oxidd", init: InitSemantics = InitSemantics.FORALL_EXISTS,
+                 ordering: str = "auto", minimised: bool = True, annotate: bool = True,
+                 dot: bool | None = None, progress: Progress | None = None) -> Compiled:
+    """Solve, extract, certify and emit ``game``; :class:`StrideError` when unrealizable."""
+    timings: dict[str, float] = {}
+    res = check(game, backend=backend, init=init, ordering=ordering, strategy=True,
+                progress=progress)
+    timings.update(res.timings)
+    if not res.realizable:
+        raise Unrealizable(Diagnostic.error(
+            f"'{game.name}' is unrealizable: no controller can guarantee it",
+            hint=f"run `stride explain {provenance.source or game.name}` to see why",
+        ))
+    t0 = time.perf_counter()
+    machine, _ = extract(res.solution, progress)
+    if minimised:
+        machine = minimise(machine)
+    timings["extract"] = time.perf_counter() - t0
+    if progress:
+        progress(f"machine: {machine.num_nodes} nodes, {machine.num_edges} edges"
+                 + (" (minimised)" if minimised else ""))
+    report = certify(game, machine, init)
+    timings["certify"] = report.seconds
+    if progress:
+        progress(report.summary())
+    t0 = time.perf_counter()
+    tables = build_tables(machine, name)
+    prov = Provenance(provenance.source, provenance.source_sha256, game.name, init.value,
+                      minimised, provenance.extra)
+    files = emit(machine, name, prov, annotate=annotate, dot=dot, tables=tables)
+    timings["emit"] = time.perf_counter() - t0
+    if progress:
+        progress(f"emitted {len(files)} files in {timings['emit']:.3f} s, "
+                 f"{tables.bytes_per_edge():.2f} table bytes per edge")
+    return Compiled(game, machine, tables, files, report, timings)
+
+
+def compile_file(path: str | Path, name: str | None = None, *, source_name: str | None = None,
+                 **options: object) -> Compiled:
+    """:func:`compile_game` on a specification file; ``source_name`` is the path recorded in
+    the provenance (default: ``path`` as given)."""
+    p = Path(path)
+    game = load(p)
+    digest = hashlib.sha256(p.read_bytes()).hexdigest()
+    prov = Provenance(source=source_name if source_name is not None else str(path),
+                      source_sha256=digest)
+    return compile_game(game, name or p.stem, prov, **options)  # type: ignore[arg-type]
