@@ -1,24 +1,30 @@
 """`make demo`: the main job on its embedded defaults.
 
-Every specification bundled in ``examples/`` is loaded, encoded and solved; a realizable one
-gets its explicit controller extracted and minimised, an unrealizable one its unrealizable core
-and the environment's counter-play.  The demo grows with the project (missions compiled to
-certified C and Python controllers, simulated and rendered) as those stages land.
+Every specification bundled in ``examples/`` (missions and SLUGS files) is loaded, encoded and
+solved.  A realizable one is compiled: its controller extracted, minimised, certified against
+the game independently of the solver, and emitted as C, Python and JSON under ``out/demo/``;
+then the C controller (built with the system compiler, loaded through ctypes) and the Python
+controller are driven side by side on a seeded random run of allowed inputs and must agree.
+An unrealizable one gets its unrealizable core and the environment's counter-play.  The demo
+grows with the project (simulation and rendering) as those stages land.
 """
 
 from __future__ import annotations
 
+import hashlib
+import random
 import sys
 import time
 from pathlib import Path
 
 from stride.compiler.core import unrealizable_core
 from stride.compiler.counter import CounterStrategy
+from stride.compiler.ir import Game
 from stride.compiler.pipeline import check, load
-from stride.compiler.strategy import extract, minimise
 from stride.dsl.diagnostics import StrideError, render_all
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+OUT = EXAMPLES.parent / "out" / "demo"
 SUFFIXES = (".stride", ".structuredslugs", ".slugsin")
 
 
@@ -36,10 +42,7 @@ def run_one(path: Path) -> None:
           f"({len(game.env_vars)} inputs, {len(game.sys_vars)} outputs, "
           f"{result.sym.stats['bdd_vars']} BDD variables, back end {result.backend})")
     if result.realizable:
-        machine, stats = extract(result.solution)
-        small = minimise(machine)
-        print(f"   controller: {machine.num_nodes} nodes, {machine.num_edges} edges "
-              f"({small.num_nodes} after minimisation), extracted in {stats.seconds:.3f} s")
+        compile_and_run(path, game)
         return
     core = unrealizable_core(result.sym, result.solution.init_semantics)
     print(f"   unrealizable core ({len(core.guarantees)} guarantees, {core.solves} solves):")
@@ -55,6 +58,45 @@ def run_one(path: Path) -> None:
         marker = "  <- loop" if play.loop_start == k else ""
         values = ", ".join(f"{n}={v}" for n, v in step.values.items())
         print(f"     {k:2d}: {values}{marker}")
+
+
+def compile_and_run(path: Path, game: Game, steps: int = 200) -> None:
+    """Certify and emit the controller, then run its C and Python forms side by side."""
+    from stride.compiler.emit import write
+    from stride.compiler.emit.build import compile_game
+    from stride.compiler.emit.render import Provenance
+    from stride.runtime.controller import load as load_controller
+
+    name = path.stem if path.suffix == ".stride" else f"{path.stem}_{path.suffix[1:]}"
+    prov = Provenance(source=str(path.relative_to(EXAMPLES.parent)),
+                      source_sha256=hashlib.sha256(path.read_bytes()).hexdigest())
+    compiled = compile_game(game, name, prov)
+    written = write(compiled.files, OUT / name)
+    t = compiled.tables
+    print(f"   controller: {t.num_nodes} nodes, {t.num_edges} edges (minimised), "
+          f"{t.bytes_per_edge():.1f} table bytes per edge; " + ", ".join(
+              f"{k} {v:.2f} s" for k, v in compiled.timings.items()))
+    print(f"   {compiled.report.summary()}; wrote {len(written)} files to {OUT / name}")
+    json_file = next(p for p in written if p.suffix == ".json")
+    c_ctrl = load_controller(json_file, "c")
+    py_ctrl = load_controller(json_file, "python")
+    machine, rng = compiled.machine, random.Random(7)
+    node = machine.initial[0]
+    values = machine.valuation(node)
+    first = {name: values[name] for name in machine.inputs}
+    if c_ctrl.init(first) != py_ctrl.init(first):
+        raise RuntimeError(f"C and Python controllers disagree at init on {first}")
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        label, node = rng.choice(machine.edges[node])
+        inputs = dict(zip(machine.inputs, label, strict=True))
+        out_c, out_py = c_ctrl.step(inputs), py_ctrl.step(inputs)
+        if out_c != out_py:
+            raise RuntimeError(f"C and Python controllers disagree on {inputs}: "
+                               f"{out_c} vs {out_py}")
+    seconds = time.perf_counter() - t0
+    print(f"   ran the C and Python controllers side by side for {steps} steps of allowed "
+          f"inputs: identical outputs ({seconds * 1e6 / steps:.1f} µs per step pair)")
 
 
 def main() -> int:
