@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import zipfile
@@ -59,3 +60,18 @@ def test_wheel_holds_packages_and_data(tmp_path: Path) -> None:
             assert f"{dest}/{f.name}" in names, f
     entry = next(n for n in names if n.endswith("entry_points.txt"))
     assert "stride = stride.cli:main" in zipfile.ZipFile(wheel).read(entry).decode()
+
+    # installed from the wheel, away from the source tree, it imports and runs
+    target = tmp_path / "site"
+    subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target",
+                    str(target), str(wheel)], check=True)
+    probe = ("import stride, stride.dsl, stride.compiler, stride.runtime, pathlib, sys;"
+             "from stride.cli import main;"
+             f"assert pathlib.Path(stride.__file__).is_relative_to({str(target)!r}), "
+             "stride.__file__;"
+             "sys.exit(main(['--help']))")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         cwd=tmp_path, env={**os.environ, "PYTHONPATH": str(target)})
+    assert out.returncode == 0, out.stderr
+    assert "usage: stride" in out.stdout
+    assert (target / "stride" / "dsl" / "mission.lark").is_file()
