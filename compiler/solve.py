@@ -138,6 +138,8 @@ def solve(
             while True:
                 stats.y_iterations += 1
                 live = reach_goal | sym.prime(y)
+                # ∃s′ distributes over ∨: the live part of every X step's target is the same
+                live_pre = sym.sys_trans.exists_and(live)
                 new_y = mgr.false
                 for i, a in enumerate(assumptions):
                     # warm start: Z only shrinks, so last iteration's X for (j, ring, i) bounds
@@ -147,12 +149,13 @@ def solve(
                     not_a = ~a
                     while True:
                         stats.x_iterations += 1
-                        target = live | (not_a & sym.prime(x))
-                        new_x = cpre(sym, target) & bound
+                        stay = sym.sys_trans.exists_and(not_a & sym.prime(x))
+                        new_x = ~sym.env_trans.exists_and(~(live_pre | stay)) & bound
                         if new_x == x:
                             break
                         x = new_x
                     previous_x[(j, ring, i)] = x
+                    target = live | (not_a & sym.prime(x))
                     if strategy:
                         fresh = x & ~covered
                         if fresh != mgr.false:
