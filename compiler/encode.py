@@ -48,7 +48,7 @@ from stride.compiler.ir import (
     Var,
     Variable,
     Xor,
-    walk,
+    children,
 )
 from stride.dsl.diagnostics import Diagnostic, Span, StrideError
 
@@ -192,10 +192,61 @@ class SymbolicGame:
 # Variable order
 
 
-def _interacting_groups(game: Game) -> list[list[str]]:
+class _VarMasks:
+    """Bit masks of the variables under every expression node — current (bit 2k) and next
+    (bit 2k+1) copies of variable k — computed once, bottom up, over the whole game: shared
+    sub-formulas (SLUGS' ``$`` buffers) are visited once, not once per use."""
+
+    def __init__(self, game: Game) -> None:
+        self.game = game
+        self.index = {v.name: k for k, v in enumerate(game.variables)}
+        self.mask: dict[int, int] = {}
+        self._keep: list[Expr] = []
+
+    def of(self, root: Expr) -> int:
+        mask = self.mask
+        stack: list[tuple[Expr, bool]] = [(root, False)]
+        while stack:
+            node, expanded = stack.pop()
+            if id(node) in mask:
+                continue
+            kids = children(node)
+            if expanded or not kids:
+                m = 0
+                if isinstance(node, Var) and node.name in self.index:
+                    m = 1 << (2 * self.index[node.name] + int(node.primed))
+                for c in kids:
+                    m |= mask[id(c)]
+                mask[id(node)] = m
+                self._keep.append(node)
+                continue
+            stack.append((node, True))
+            stack.extend((c, False) for c in kids if id(c) not in mask)
+        return mask[id(root)]
+
+    def nodes(self) -> list[Expr]:
+        """Every node of every conjunct of the game, once."""
+        for _, _, conjunct in self.game.conjuncts():
+            self.of(conjunct.formula)
+        return self._keep
+
+    def names(self, m: int, primed: bool | None = None) -> list[str]:
+        names = list(self.index)
+        out = []
+        for k, name in enumerate(names):
+            cur, nxt = m >> (2 * k) & 1, m >> (2 * k + 1) & 1
+            if (primed is None and (cur or nxt)) or (primed is True and nxt) or (
+                primed is False and cur
+            ):
+                out.append(name)
+        return out
+
+
+def _interacting_groups(game: Game, masks: _VarMasks) -> list[list[str]]:
     """Variables compared with or added to each other, grouped (union–find), in declaration
     order of their first member."""
     parent = {v.name: v.name for v in game.variables}
+    order = {v.name: i for i, v in enumerate(game.variables)}
 
     def find(x: str) -> str:
         while parent[x] != x:
@@ -208,23 +259,27 @@ def _interacting_groups(game: Game) -> list[list[str]]:
         if ra != rb:
             parent[max(ra, rb, key=order.__getitem__)] = min(ra, rb, key=order.__getitem__)
 
-    order = {v.name: i for i, v in enumerate(game.variables)}
-    for _, _, conjunct in game.conjuncts():
-        for node in walk(conjunct.formula):
-            if isinstance(node, Compare | Add | Sub):
-                names = {
-                    n.name for n in walk(node) if isinstance(n, Var) and n.name in parent
-                }
-                numeric = [n for n in names if not isinstance(game.var(n).domain, BoolDomain)]
-                for a, b in itertools.pairwise(sorted(numeric, key=order.__getitem__)):
-                    union(a, b)
+    numeric = 0
+    for k, v in enumerate(game.variables):
+        if not isinstance(v.domain, BoolDomain):
+            numeric |= 0b11 << (2 * k)
+    seen_masks: set[int] = set()
+    for node in masks.nodes():
+        if isinstance(node, Compare | Add | Sub):
+            m = masks.mask[id(node)] & numeric
+            if m in seen_masks:
+                continue
+            seen_masks.add(m)
+            for a, b in itertools.pairwise(masks.names(m)):
+                union(a, b)
     groups: dict[str, list[str]] = {}
     for v in game.variables:
         groups.setdefault(find(v.name), []).append(v.name)
     return sorted(groups.values(), key=lambda g: order[g[0]])
 
 
-def variable_order(game: Game, ordering: str) -> list[tuple[str, int]]:
+def variable_order(game: Game, ordering: str, masks: _VarMasks | None = None
+                   ) -> list[tuple[str, int]]:
     """(variable, bit) pairs from the top level down; each is followed by its next copy."""
     if ordering not in ORDERINGS:
         raise ValueError(f"unknown variable ordering {ordering!r}; choose one of {ORDERINGS}")
@@ -234,7 +289,7 @@ def variable_order(game: Game, ordering: str) -> list[tuple[str, int]]:
         for v in game.variables:
             slots += [(v.name, k) for k in reversed(range(widths[v.name]))]
         return slots
-    for group in _interacting_groups(game):
+    for group in _interacting_groups(game, masks or _VarMasks(game)):
         top = max(widths[n] for n in group)
         for level in reversed(range(top)):
             slots += [(n, level) for n in group if level < widths[n]]
@@ -447,17 +502,17 @@ class ExprEncoder:
 # The game
 
 
-def _check_primes(game: Game, section: Section, conjunct: Conjunct) -> str | None:
-    for node in walk(conjunct.formula):
-        if isinstance(node, Var) and node.primed and game.has_var(node.name):
-            owner = game.var(node.name).owner
-            if section in (Section.ENV_INIT, Section.SYS_INIT):
-                return f"an initial condition cannot mention the next value {node.name}'"
-            if section is Section.ENV_SAFETY and owner == "sys":
-                return (
-                    f"an environment assumption cannot read the system's next value "
-                    f"{node.name}' (the environment moves first)"
-                )
+def _check_primes(game: Game, section: Section, conjunct: Conjunct, masks: _VarMasks
+                  ) -> str | None:
+    for name in masks.names(masks.of(conjunct.formula), primed=True):
+        owner = game.var(name).owner
+        if section in (Section.ENV_INIT, Section.SYS_INIT):
+            return f"an initial condition cannot mention the next value {name}'"
+        if section is Section.ENV_SAFETY and owner == "sys":
+            return (
+                f"an environment assumption cannot read the system's next value "
+                f"{name}' (the environment moves first)"
+            )
     return None
 
 
@@ -478,7 +533,8 @@ def encode(
     import time
 
     t0 = time.perf_counter()
-    slots = variable_order(game, ordering)
+    masks = _VarMasks(game)
+    slots = variable_order(game, ordering, masks)
     cur: dict[str, dict[int, int]] = {v.name: {} for v in game.variables}
     nxt: dict[str, dict[int, int]] = {v.name: {} for v in game.variables}
     if levels is None:
@@ -511,7 +567,7 @@ def encode(
     def encode_section(section: Section) -> list[tuple[Function, Conjunct]]:
         out = []
         for conjunct in game.section(section):
-            problem = _check_primes(game, section, conjunct)
+            problem = _check_primes(game, section, conjunct, masks)
             try:
                 if problem:
                     raise _EncodeError(problem)
