@@ -192,3 +192,5 @@ class MissionAst:
     keyframes: list[KeyframesDecl] = field(default_factory=list)
     games: list[GameDecl] = field(default_factory=list)
     lines: int = 0
+    keywords: set[str] = field(default_factory=set)
+    """The top-level statements written, also those too malformed to become a declaration."""

@@ -20,8 +20,24 @@ from stride.dsl.units import UNITS, units_of
 from stride.dsl.world import DEFAULT_LEGEND, KINDS, Cell, Grid
 
 HEADINGS = ("north", "east", "south", "west")
-AGENT_KINDS = ("biped", "quadcopter", "ground")
+AGENT_KINDS = ("biped", "quadcopter", "wheeled", "ground")
+"""``ground`` is the earlier name of ``wheeled`` and stays accepted."""
 CAPABILITIES = ("push", "sense", "fly", "grab")
+
+
+_KEYFRAME_WORDS = {
+    "v_apex_min": "the lowest v_apex", "v_apex_max": "the highest v_apex",
+    "v_inc": "the v_apex step", "step_lengths": "a step_length", "headings": "a heading change",
+    "step_heights": "a step_height", "delta_y1_d": "lateral dy1", "delta_y2_d": "lateral dy2",
+    "delta_y1_d_steering": "lateral steering dy1", "delta_y2_d_steering": "lateral steering dy2",
+    "c1_steering": "cost steering c1", "c2_steering": "cost steering c2", "c1": "cost c1",
+    "c2": "cost c2", "g": "gravity g",
+}
+"""How a keyframe field is named in messages: the words of the mission line it comes from."""
+
+
+def _a(noun: str) -> str:
+    return ("an " if noun[0] in "aeiou" else "a ") + noun
 
 
 @dataclass(frozen=True)
@@ -113,6 +129,8 @@ class Checker:
     def __init__(self, tree: ast.MissionAst) -> None:
         self.ast = tree
         self.bag = DiagnosticBag()
+        self.keyframe_sites: dict[str, Span] = {}
+        """Every declared keyframe library (also those that failed their checks)."""
 
     # -- helpers ----------------------------------------------------------------------------
     def quantity(self, q: ast.QuantityNode, dimension: str, what: str) -> float | None:
@@ -125,10 +143,10 @@ class Checker:
         unit = UNITS.get(q.unit)
         if unit is None:
             self.bag.error(f"unknown unit '{q.unit}'", q.span,
-                           hint=f"{what} is a {dimension}: use one of {valid}")
+                           hint=f"{what} is {_a(dimension)}: use one of {valid}")
             return None
         if unit[0] != dimension:
-            self.bag.error(f"{what} is a {dimension}, but '{q.unit}' is a unit of {unit[0]}",
+            self.bag.error(f"{what} is {_a(dimension)}, but '{q.unit}' is a unit of {unit[0]}",
                            q.span, hint=f"use one of {valid}")
             return None
         return q.value * unit[1]
@@ -152,6 +170,8 @@ class Checker:
                 return None
             return place.cell
         if grid is None:
+            if self.ast.worlds:  # the world is broken and has its own diagnostics
+                return None
             self.bag.error(f"{what} refers to a cell, but the mission has no world map",
                            ref.span, hint="add a world block with a map")
             return None
@@ -182,7 +202,8 @@ class Checker:
         if decl.cell is not None:
             cell_size = self.quantity(decl.cell, "length", "the cell size")
         if decl.fine is not None and (decl.fine[0] <= 0 or decl.fine[1] <= 0):
-            self.bag.error("the fine grid needs a positive size", decl.fine[2])
+            self.bag.error(f"the fine grid needs a positive size, not {decl.fine[0]} x "
+                           f"{decl.fine[1]}", decl.fine[2])
         legend = dict(DEFAULT_LEGEND)
         for entry in decl.legend:
             if entry.kind.text not in KINDS:
@@ -263,9 +284,9 @@ class Checker:
         for rd in tree.resolvables:
             self._resolvable(m, rd)
         self._games(m)
-        if not (tree.agents or tree.games):
+        if not (tree.agents or tree.games or {"agent", "game"} & tree.keywords):
             self.bag.error("the mission has no agent and no game", tree.mission.span
-                           if tree.mission else None,
+                           if tree.mission else Span.point(tree.file, 1, 1),
                            hint="add an 'agent NAME : biped { … }' block or a 'game' block")
         return m
 
@@ -301,23 +322,29 @@ class Checker:
                 "v_switch_max": "speed", "g": "acceleration", "v_apex_min": "speed",
                 "v_apex_max": "speed", "v_inc": "speed", "step_lengths": "length",
                 "headings": "angle", "step_heights": "length", "delta_y1_d": "length",
-                "delta_y2_d": "length", "delta_y1_d_steering": "length"}
+                "delta_y2_d": "length", "delta_y1_d_steering": "length",
+                "delta_y2_d_steering": "length"}
+        first = self.keyframe_sites
         for kd in self.ast.keyframes:
-            if kd.name.text in m.keyframes:
-                self.bag.error(f"keyframes '{kd.name.text}' is declared twice", kd.name.span)
+            if kd.name.text in first:
+                self.bag.error(f"keyframes '{kd.name.text}' is declared twice", kd.name.span,
+                               notes=[Note("first declared here", first[kd.name.text])])
                 continue
+            first[kd.name.text] = kd.name.span
             scalars: dict[str, float] = {}
             lists: dict[str, list[tuple[str, float]]] = {}
             spans: dict[tuple[str, int | None], Span] = {}
             ok = True
             for e in kd.entries:
                 dim = dims.get(e.field)
-                if e.field == "g":
-                    value = e.value.value if e.value.unit in (None, "m/s2") else None
+                what = _KEYFRAME_WORDS.get(e.field, e.field)
+                value: float | None
+                if e.field == "g" and e.value.unit is None:
+                    value = e.value.value  # gravity may be written as a plain number (m/s2)
                 elif dim is None:
-                    value = self.number(e.value, e.field)
+                    value = self.number(e.value, what)
                 else:
-                    value = self.quantity(e.value, dim, e.field.replace("_", " "))
+                    value = self.quantity(e.value, dim, what)
                 if value is None:
                     ok = False
                     continue
@@ -327,7 +354,8 @@ class Checker:
                     entries.append((e.name or "", value))
                 else:
                     if e.field in scalars:
-                        self.bag.error(f"{e.field} is given twice", e.span)
+                        self.bag.error(f"{what} is given twice", e.span,
+                                       notes=[Note("first given here", spans[(e.field, None)])])
                     scalars[e.field] = value
                     spans[(e.field, None)] = e.span
             if not ok:
@@ -336,16 +364,25 @@ class Checker:
             kwargs.update({k: tuple(v) for k, v in lists.items()})
             lib = KeyframeLibrary(name=kd.name.text, **kwargs)  # type: ignore[arg-type]
             report = verify_library(lib)
+            reported: set[tuple[str, int | None]] = set()
             for issue in report.issues:
-                span = spans.get((issue.field, issue.index)) or spans.get(
-                    (issue.field, None)) or kd.name.span
+                if (issue.field, issue.index) in reported:  # one error per keyframe value
+                    continue
+                reported.add((issue.field, issue.index))
+                span = spans.get((issue.field, issue.index)) or spans.get((issue.field, None))
+                if span is None and issue.field.startswith("delta_y"):
+                    span = spans.get(("b_safety", None))  # default Δy, the written bound
+                hint = (f"keyframes '{kd.name.text}' fail the locomotion safety check "
+                        "(thesis §3.3)")
                 message = issue.message
-                if issue.field == "headings" and issue.bound is not None:
-                    message = (f"heading change {issue.name} exceeds the bound Δθ ≤ "
-                               f"{math.degrees(issue.bound):.2f}° of Theorem 2.1.2: "
-                               f"{issue.message}")
-                self.bag.error(message, span, hint=f"keyframes '{kd.name.text}' fail the "
-                               "locomotion safety check (thesis §3.3)")
+                if (issue.field == "headings" and issue.bound is not None
+                        and issue.value is not None):
+                    message = (f"heading change {issue.name} = {math.degrees(issue.value):g}° "
+                               f"exceeds the bound Δθ ≤ {math.degrees(issue.bound):.2f}° of "
+                               "Theorem 2.1.2")
+                    given = issue.message.partition(" given ")[2].partition(" (Theorem")[0]
+                    hint = f"the bound holds for {given}; {hint}" if given else hint
+                self.bag.error(message, span or kd.name.span, hint=hint)
             m.keyframes[kd.name.text] = report
 
     def _obstacle(self, m: Mission, od: ast.ObstacleDecl) -> None:
@@ -358,9 +395,10 @@ class Checker:
         if od.moves is not None:
             moves = od.moves[0]
             if moves < 0:
-                self.bag.error("an obstacle moves at least 0 cells per turn", od.moves[1])
+                self.bag.error(f"an obstacle moves 0 or more cells per turn, not {moves}",
+                               od.moves[1])
         if od.leaves is not None and od.leaves[0] < 0:
-            self.bag.error("the distance must be at least 0 cells", od.leaves[1])
+            self.bag.error(f"the distance is 0 or more cells, not {od.leaves[0]}", od.leaves[1])
         if start is not None:
             m.obstacles.append(Obstacle(od.name.text, start, od.span, moves,
                                         od.moves[1] if od.moves else None, od.avoids_stopped,
@@ -386,13 +424,14 @@ class Checker:
             if cap.text not in CAPABILITIES:
                 self.bag.error(f"unknown capability '{cap.text}'", cap.span,
                                hint="valid capabilities: " + ", ".join(CAPABILITIES))
-        if ad.keyframes is not None and ad.keyframes.text not in m.keyframes:
-            known = ", ".join(sorted(m.keyframes)) or "none declared"
+        if ad.keyframes is not None and ad.keyframes.text not in self.keyframe_sites:
+            known = ", ".join(sorted(self.keyframe_sites)) or "none declared"
             self.bag.error(f"unknown keyframes '{ad.keyframes.text}'", ad.keyframes.span,
                            hint=f"declare 'keyframes {ad.keyframes.text} {{ … }}'; "
                                 f"libraries: {known}")
         if ad.sees is not None and ad.sees[0] < 1:
-            self.bag.error("the visible range is at least 1 cell", ad.sees[2])
+            self.bag.error(f"the visible range is at least 1 cell, not {ad.sees[0]}",
+                           ad.sees[2])
         tasks: list[Task] = []
         for td in ad.tasks:
             targets = []
@@ -421,14 +460,16 @@ class Checker:
     def _regions(self, m: Mission) -> None:
         decls = self.ast.regions
         for extra in decls[1:]:
-            self.bag.error("a mission has one regions declaration", extra.span)
+            self.bag.error("a mission has one regions declaration", extra.span,
+                           notes=[Note("the first is here", decls[0].span)])
         if not decls:
             return
         rd = decls[0]
         m.regions_span = rd.span
         if rd.auto is not None:
             if rd.auto < 1:
-                self.bag.error("at least one belief region", rd.span)
+                self.bag.error(f"'regions auto' needs at least one region, not {rd.auto}",
+                               rd.span)
             return
         covered: dict[Cell, str] = {}
         for reg in rd.regions:
@@ -481,7 +522,10 @@ class Checker:
                                    hint="write lo..hi with lo ≤ hi")
                 if v.domain.kind == "enum" and len(set(v.domain.symbols)) != len(
                         v.domain.symbols):
-                    self.bag.error("an enumeration literal is repeated", v.domain.span)
+                    twice = sorted({s for s in v.domain.symbols
+                                    if v.domain.symbols.count(s) > 1})
+                    self.bag.error(f"enumeration literal '{twice[0]}' is repeated",
+                                   v.domain.span)
             m.games.append(gd)
 
 

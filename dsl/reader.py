@@ -11,7 +11,7 @@ from collections.abc import Callable, Sequence
 from typing import Literal, NoReturn
 
 from stride.dsl import ast
-from stride.dsl.diagnostics import Diagnostic, DiagnosticBag, Span
+from stride.dsl.diagnostics import Diagnostic, DiagnosticBag, Note, Span
 from stride.dsl.syntax import Atom, Formula, Node, Statement, SyntaxTree
 
 TOP_LEVEL = ("mission", "world", "place", "regions", "obstacle", "agent", "resolvable",
@@ -65,7 +65,9 @@ class Cursor:
     def keyword(self, *choices: str) -> ast.Name:
         atom = self.peek()
         if atom is None or not atom.is_word(*choices):
-            self.fail(" or ".join(f"'{c}'" for c in choices))
+            quoted = [f"'{c}'" for c in choices]
+            self.fail(" or ".join(quoted) if len(quoted) <= 2 else
+                      "one of " + ", ".join(quoted))
         self.i += 1
         return ast.Name(atom.text, atom.span)
 
@@ -104,7 +106,7 @@ class Cursor:
             self.fail("a number (with its unit, e.g. 0.3 m)")
         self.i += 1
         unit = self.peek()
-        if unit is not None and unit.kind == "WORD" and _looks_like_unit(unit.text):
+        if unit is not None and unit.kind == "WORD" and unit.text not in _NOT_UNITS:
             self.i += 1
             return ast.QuantityNode(float(atom.text), unit.text, atom.span.merge(unit.span))
         return ast.QuantityNode(float(atom.text), None, atom.span)
@@ -150,10 +152,9 @@ def _is_int(text: str) -> bool:
     return text.lstrip("-").isdigit()
 
 
-def _looks_like_unit(text: str) -> bool:
-    from stride.dsl.units import UNITS
-
-    return text in UNITS or "/" in text or text in ("cm", "km", "in", "ft", "sec", "mps")
+_NOT_UNITS = ("step",)
+"""Words that may follow a quantity without being its unit (``v_apex … 0.7 m/s step …``);
+any other word after a number is read as its unit, so a misspelt unit is reported as such."""
 
 
 class Reader:
@@ -204,6 +205,7 @@ class Reader:
                 self._formula_not_allowed(node, "the mission's top level")
                 continue
             handler = handlers.get(node.keyword)
+            self.mission.keywords.add(node.keyword)
             if handler is None:
                 self._unknown(node, "a mission", TOP_LEVEL)
                 continue
@@ -216,7 +218,8 @@ class Reader:
         cur.done()
         self._no_block(stmt)
         if self.mission.mission is not None:
-            self.bag.error("a file holds one 'mission' line", stmt.span)
+            self.bag.error("a file holds one 'mission' line", stmt.span,
+                           notes=[Note("the first is here", self.mission.mission.span)])
             return
         self.mission.mission = ast.MissionDecl(name, stmt.span)
 
@@ -376,7 +379,7 @@ class Reader:
         cur = self._cursor(stmt)
         name = cur.word("the agent's name")
         cur.punct("COLON", ":")
-        kind = cur.word("the agent's kind (biped, quadcopter, ground)")
+        kind = cur.word("the agent's kind (biped, quadcopter, wheeled)")
         cur.done()
         fields: dict[str, object] = {}
         tasks: list[ast.TaskDecl] = []
@@ -439,7 +442,8 @@ class Reader:
         else:
             places = c.comma_separated(c.cell)
             if kind.text == "patrol" and len(places) < 2:
-                c.fail("',' and a second place: patrol A, B")
+                raise _Shape(Diagnostic.error("'patrol' needs at least two places", node.span,
+                                              hint="write: task patrol A, B"))
             if kind.text == "reach" and len(places) != 1:
                 raise _Shape(Diagnostic.error("'reach' takes one place", places[1].span))
         k: Literal["visit", "patrol", "reach", "avoid"] = kind.text  # type: ignore[assignment]

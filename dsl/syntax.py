@@ -3,9 +3,11 @@
 The lark grammar (``mission.lark``, LALR) only knows *statements* — a line of atoms with an
 optional ``{ … }`` block — and GR(1) formulas.  This module runs it with
 ``propagate_positions=True`` and turns lark's tree into the plain dataclasses below; lark's
-exceptions are converted here, in one place, into stride diagnostics.  After a syntax error the
-offending line is blanked and the text parsed again, so one run reports several syntax errors
-(at most :data:`MAX_SYNTAX_ERRORS`), sorted by position.
+exceptions are converted here, in one place, into stride diagnostics that say what was found
+and what was expected, in words (``expected one of: …``), and name the unclosed ``{`` or ``(``.
+After a syntax error the offending line is blanked (keeping its braces) and the text parsed
+again, so one run reports several syntax errors (at most :data:`MAX_SYNTAX_ERRORS`), sorted by
+position.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from typing import TypeAlias
 
 import lark
 from lark import Token, Tree
-from stride.dsl.diagnostics import SOURCES, Diagnostic, Span, StrideError
+from stride.dsl.diagnostics import SOURCES, Diagnostic, Note, Span, StrideError
 
 MAX_SYNTAX_ERRORS = 20
 
@@ -41,7 +43,8 @@ class Atom:
 
     def describe(self) -> str:
         if self.kind == "group":
-            return "'(" + " ".join(a.text for a in self.items) + ")'"
+            inner = " ".join(a.text.strip() for a in self.items).replace(" ,", ",")
+            return "'(" + inner + ")'"
         if self.kind == "MAPSTR":
             return "a map string"
         return f"'{self.text.strip()}'"
@@ -266,13 +269,43 @@ _TOKEN_NAMES = {
     "TEMPORAL": "init / always / always eventually", "ROLE": "assume / guarantee",
     "TRUE": "true", "FALSE": "false", "NEXT": "next(…)", "$END": "end of file",
 }
+_STATEMENT_PARTS = frozenset({"CHAR", "COLON", "COMMA", "DOTS", "EQUALS", "LPAR", "MAPSTR",
+                              "NUMBER", "STRING", "WORD"})
+_OPERANDS = frozenset({"FALSE", "LPAR", "NEXT", "NUMBER", "TRUE", "WORD"})
+_OPERATORS = {"AND": "&", "OR": "|", "IMPLIES": "->", "IFF": "<->", "CMPOP": "= != < <= > >=",
+              "ADDOP": "+ -"}
+
+
+def _terminal_name(name: str) -> str:
+    if name in _TOKEN_NAMES:
+        return _TOKEN_NAMES[name]
+    try:  # an anonymous terminal ("__ANON_0"): show its text
+        return "'" + str(_parser().get_terminal(name).pattern.value) + "'"
+    except KeyError:
+        return name.lower()
 
 
 def _expected(names: set[str] | frozenset[str]) -> str:
-    shown = sorted({_TOKEN_NAMES.get(n, n.lower()) for n in names})
-    if len(shown) > 8:
-        shown = shown[:8] + ["…"]
-    return ", ".join(shown)
+    """What the parser would have accepted, in words: ``expected X`` or ``expected one of: X, Y``
+    (token sets that always come together are named as one thing)."""
+    rest = set(names)
+    if "_NL" in rest:
+        rest.discard("SEMICOLON")  # ';' is a line break; naming both is noise
+    parts: list[str] = []
+    if _STATEMENT_PARTS <= rest:
+        parts.append("more of the statement (a word, number, cell, string, ':', '=' …)")
+        rest -= _STATEMENT_PARTS | {"ROLE"}
+    if _OPERANDS <= rest:
+        parts.append("an operand: a name, a number, true, false, next(x) or '('")
+        rest -= _OPERANDS
+    ops = [op for op in _OPERATORS if op in rest]
+    if ops:
+        parts.append("an operator (" + " ".join(_OPERATORS[op] for op in ops) + ")")
+        rest -= set(ops)
+    parts += sorted({_terminal_name(n) for n in rest})
+    if len(parts) == 1:
+        return "expected " + parts[0]
+    return "expected one of: " + ", ".join(parts)
 
 
 def _describe_token(tok: Token) -> str:
@@ -283,7 +316,39 @@ def _describe_token(tok: Token) -> str:
     return f"'{str(tok).strip()}'"
 
 
-def _syntax_diagnostic(file: str, text: str, err: lark.exceptions.UnexpectedInput) -> Diagnostic:
+def _open_brackets(text: str) -> tuple[list[Token], list[Token]]:
+    """The ``{`` still open at the end of ``text`` and the ``(`` still open at the end of each
+    line, found with lark's lexer (which stops quietly at a character it cannot read)."""
+    braces: list[Token] = []
+    parens: list[Token] = []
+    unclosed_parens: list[Token] = []
+    try:
+        for tok in _parser().lex(text):
+            if tok.type == "LBRACE":
+                braces.append(tok)
+            elif tok.type == "RBRACE" and braces:
+                braces.pop()
+            elif tok.type == "LPAR":
+                parens.append(tok)
+            elif tok.type == "RPAR" and parens:
+                parens.pop()
+            elif tok.type == "_NL":
+                unclosed_parens += parens
+                parens = []
+    except lark.exceptions.LarkError:
+        pass
+    return braces, unclosed_parens + parens
+
+
+def _unclosed_paren(text: str, line: int) -> Token | None:
+    _, parens = _open_brackets(text)
+    on_line = [p for p in parens if p.line == line]
+    return on_line[-1] if on_line else None
+
+
+def _syntax_diagnostic(file: str, text: str, err: lark.exceptions.UnexpectedInput,
+                       current: str) -> Diagnostic:
+    """The diagnostic of one lark error; ``current`` is the text as parsed (bad lines blanked)."""
     line = max(getattr(err, "line", 1) or 1, 1)
     col = max(getattr(err, "column", 1) or 1, 1)
     if isinstance(err, lark.exceptions.UnexpectedCharacters):
@@ -293,26 +358,77 @@ def _syntax_diagnostic(file: str, text: str, err: lark.exceptions.UnexpectedInpu
         hint = None
         if ch == '"':
             hint = 'strings are "…" on one line; a map is written """ … """'
+        allowed = set(err.allowed)
+        braces, parens = _open_brackets(current[:pos] if pos >= 0 else current)
+        if not braces:
+            allowed.discard("RBRACE")
+        if not any(p.line == line for p in parens):
+            allowed.discard("RPAR")
+        else:  # inside '(…)': no block and no line break until the ')'
+            allowed -= {"LBRACE", "_NL", "SEMICOLON"}
         return Diagnostic.error(f"unexpected character {ch!r}", span,
-                                hint=hint or f"expected {_expected(err.allowed)}")
+                                hint=hint or _expected(allowed))
     if isinstance(err, lark.exceptions.UnexpectedToken):
         tok = err.token
         if tok.type == "$END":
-            lines = text.splitlines() or [""]
+            lines = text.split("\n")  # lark counts lines by "\n" only (not by \v, \f, …)
+            if len(lines) > 1 and not lines[-1].strip():
+                lines.pop()
             span = Span.point(file, len(lines), max(len(lines[-1]), 1))
+            braces, _ = _open_brackets(current)
+            if braces:
+                brace = braces[-1]
+                return Diagnostic.error(
+                    f"unexpected end of file: the '{{' on line {brace.line} is never closed",
+                    span, notes=[Note("the block opens here", _tok_span(file, brace))],
+                    hint="add a '}' where the block ends")
             return Diagnostic.error("unexpected end of file", span,
-                                    hint=f"expected {_expected(err.expected)} "
-                                         "(is a '}' or ')' missing?)")
+                                    hint=f"{_expected(err.expected)} (is a '}}' or ')' missing?)")
         span = _tok_span(file, tok)
+        if tok.type == "_NL" and "RPAR" in err.expected:
+            paren = _unclosed_paren(current, span.line)
+            if paren is not None:
+                return Diagnostic.error(
+                    f"unexpected end of line: the '(' at column {paren.column} is never closed",
+                    span, notes=[Note("the '(' is here", _tok_span(file, paren))],
+                    hint="add a ')'; a statement and its parentheses end on one line")
+        if tok.type == "RBRACE" and "RBRACE" not in err.expected:
+            return Diagnostic.error("unexpected '}': no block is open here", span,
+                                    hint="remove it, or look for a '{' missing above")
         return Diagnostic.error(f"unexpected {_describe_token(tok)}", span,
-                                hint=f"expected {_expected(err.expected)}")
+                                hint=_expected(err.expected))
     return Diagnostic.error("syntax error", Span.point(file, line, col))
 
 
-def _blank_line(text: str, line: int) -> str:
+def _blank_line(text: str, line: int, keep_braces: bool) -> str:
+    """``text`` with ``line`` blanked; with ``keep_braces`` the line's ``{`` and ``}`` (outside
+    strings and comments) and a map's triple quotes stay, after a placeholder word, so a block
+    or a map opened or closed on the bad line does not make every later brace an error too."""
     lines = text.split("\n")
-    if 1 <= line <= len(lines):
-        lines[line - 1] = " " * len(lines[line - 1])
+    if not 1 <= line <= len(lines):
+        return text
+    old = lines[line - 1]
+    kept = [" "] * len(old)
+    if keep_braces:
+        quote = False
+        k = 0
+        while k < len(old):
+            ch = old[k]
+            if old.startswith('"""', k):  # a map string's quotes stay: the map spans lines
+                kept[k:k + 3] = '"""'
+                k += 3
+                continue
+            if ch == '"':
+                quote = not quote
+            elif ch == "#" and not quote and not (0 < k < len(old) - 1 and old[k - 1] == "'"):
+                break
+            elif ch in "{}" and not quote:
+                kept[k] = ch
+            k += 1
+        first = next((k for k, ch in enumerate(kept) if ch != " "), None)
+        if first is not None and kept[first] == "{":  # a block needs a statement to open it
+            kept = ["_", *kept[1:]] if first > 0 else ["_", *kept]
+    lines[line - 1] = "".join(kept)
     return "\n".join(lines)
 
 
@@ -328,11 +444,13 @@ def parse_syntax(text: str, file: str = "<mission>") -> SyntaxTree:
             tree = _parser().parse(current)
             break
         except lark.exceptions.UnexpectedInput as err:
-            diag = _syntax_diagnostic(file, text, err)
+            diag = _syntax_diagnostic(file, text, err, current)
             errors.append(diag)
             line = diag.span.line if diag.span else 0
             at_end = isinstance(err, lark.exceptions.UnexpectedToken) and err.token.type == "$END"
-            blanked = _blank_line(current, line)
+            on_brace = (isinstance(err, lark.exceptions.UnexpectedToken)
+                        and err.token.type in ("LBRACE", "RBRACE"))
+            blanked = _blank_line(current, line, keep_braces=not on_brace)
             if at_end or len(errors) >= MAX_SYNTAX_ERRORS or blanked == current:
                 raise StrideError(errors) from None
             current = blanked

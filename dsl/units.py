@@ -19,6 +19,7 @@ UNITS: dict[str, tuple[str, float]] = {
     "deg": ("angle", math.pi / 180.0),
     "rad": ("angle", 1.0),
     "rad/s": ("angular speed", 1.0),
+    "m/s2": ("acceleration", 1.0),
     "s": ("time", 1.0),
     "ms": ("time", 0.001),
 }

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import random
 import re
+import time
 
 import pytest
 from stride.compiler.abstractions import lower
@@ -118,8 +119,9 @@ def test_belief_constructs_are_checked_but_not_lowered() -> None:
 def test_keyframe_heading_beyond_theorem_bound() -> None:
     text = errors(mission("keyframes k {\n  heading left 30 deg, none 0 deg\n}\n"
                           "agent r : biped {\n  start (1, 1)\n  keyframes k\n}\n"))
-    assert re.search(r"^m\.stride:12:11: error: heading change left exceeds the bound "
-                     r"Δθ ≤ 24\.\d\d°", text, re.M), text
+    assert re.search(r"^m\.stride:12:11: error: heading change left = 30° exceeds the bound "
+                     r"Δθ ≤ 24\.\d\d° of Theorem 2\.1\.2$", text, re.M), text
+    assert re.search(r"^  hint: the bound holds for ω = 3\.16 rad/s, Δy = 0\.14 m", text, re.M)
 
 
 def test_formula_type_errors() -> None:
@@ -164,3 +166,32 @@ def test_mutated_text_never_crashes(seed: int) -> None:
         assert "error" in rendered
         for d in err.diagnostics:
             assert d.span is not None and d.span.file == "mut.stride"
+
+
+def test_thousand_line_mission_parses_and_checks_under_half_a_second() -> None:
+    """The language's performance target: parse and check 1,000 lines in under 0.5 s (best of
+    three runs, so a busy machine does not fail it)."""
+    free = [i for i in range(7 * 4) if MAP.split('"""')[1].split()[i // 7][i % 7] == "."]
+    places = [f"place q{k} = l{free[k % len(free)]}" for k in range(400)]
+    guarantees = [f"  guarantee always r.cell' != q{k} | o.x + {k % 3} > 1" for k in range(577)]
+    text = (GOOD.replace("agent r : biped {\n", "agent r : biped {\n" + "\n".join(guarantees)
+                         + "\n") + "\n".join(places) + "\n")
+    assert 1000 <= text.count("\n") < 1010
+    timings = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        m = parse_mission(text, "big.stride")
+        timings.append(time.perf_counter() - t0)
+    assert len(m.places) == 402 and len(m.agents[0].formulas) == 578
+    assert min(timings) < 0.5, timings
+
+
+def test_cell_index_in_formulas_and_gravity_unit() -> None:
+    body = ("keyframes k {\n  g 9.81 m/s2\n}\n"
+            "agent r : wheeled {\n  start (1, 1)\n  keyframes k\n"
+            "  guarantee always r.cell' != l12\n}\n")
+    game = lower(parse_mission(mission(body), "f.stride"))
+    user = [c for c in game.sys_safety if c.label.startswith("guarantee always")]
+    assert len(user) == 1 and user[0].span.line == 17
+    text = errors(mission(body.replace("l12", "l28")))
+    assert re.search(r"^m\.stride:17:31: error: cell l28 is outside the 7×4 map$", text, re.M), text

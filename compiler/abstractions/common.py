@@ -89,7 +89,9 @@ def formula_conjuncts(ctx: LoweringContext, scope: Scope, formulas: Iterable[For
     for f in formulas:
         section = section_of(f)
         if section is None:
-            ctx.bag.error(f"'{' '.join(f.temporal)}' is not a GR(1) form", f.temporal_span,
+            form = (f"'{f.role}' needs 'init', 'always' or 'always eventually'" if not f.temporal
+                    else f"'{f.role} {' '.join(f.temporal)}' is not a GR(1) form")
+            ctx.bag.error(form, f.temporal_span,
                           hint=f"write '{f.role} init φ', '{f.role} always φ' or "
                                f"'{f.role} always eventually φ'")
             continue

@@ -2,7 +2,7 @@
 
 A :class:`Scope` maps the names a formula may use to game variables (``x``, ``cassie.heading``),
 cell pairs (``cassie.cell`` = (``cassie.x``, ``cassie.y``)) and places.  A cell compares with a
-cell, a place or a ``(col, row)`` literal, and only by ``=`` / ``!=``:
+cell, a place, ``l<index>`` or a ``(col, row)`` literal, and only by ``=`` / ``!=``:
 
     c = d  ≡  c.x = d.x ∧ c.y = d.y
 
@@ -12,6 +12,7 @@ Type errors are diagnostics at the offending sub-formula, saying what would be v
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -45,6 +46,8 @@ Symbol = VarSym | CellSym | PlaceSym
 @dataclass
 class Scope:
     symbols: dict[str, Symbol] = field(default_factory=dict)
+    grid: tuple[int, int] | None = None
+    """(columns, rows) of the world map, so ``l<index>`` names a cell in reading order."""
 
     def names(self) -> list[str]:
         return sorted(self.symbols)
@@ -72,10 +75,18 @@ class Translator:
 
     def formula(self, e: FExpr) -> ir.Expr:
         t = self.typed(e)
+        self._resolved(t, e.span)
         if t.kind != "bool" or t.expr is None:
             raise FormulaError(f"expected a condition (true or false), found {self._what(t)}",
                                e.span, hint="compare it, e.g. x = 3")
         return t.expr
+
+    def _resolved(self, t: Typed, span: Span) -> None:
+        """A word that is no variable is an enumeration literal only beside an enumeration;
+        where a condition or a number is expected it is an unknown name."""
+        if t.literal is not None:
+            raise FormulaError(f"unknown name '{t.literal}'", span,
+                               hint="known names: " + ", ".join(self.scope.names()))
 
     def _what(self, t: Typed) -> str:
         if t.literal is not None:
@@ -101,12 +112,22 @@ class Translator:
 
     def integer(self, e: FExpr) -> ir.Expr:
         t = self.typed(e)
+        self._resolved(t, e.span)
         if t.kind != "int" or t.expr is None:
             raise FormulaError(f"expected a number, found {self._what(t)}", e.span)
         return t.expr
 
     def ref(self, name: str, primed: bool, span: Span) -> Typed:
         sym = self.scope.symbols.get(name)
+        if sym is None and self.scope.grid is not None and re.fullmatch(r"l[0-9]+", name):
+            cols, rows = self.scope.grid
+            index = int(name[1:])
+            if primed:
+                raise FormulaError(f"'{name}' is a cell, which has no next value", span)
+            if index >= cols * rows:
+                raise FormulaError(f"cell {name} is outside the {cols}×{rows} map", span,
+                                   hint=f"cells are l0 … l{cols * rows - 1} (row × {cols} + col)")
+            return Typed("cell", cell=(ir.Const(index % cols), ir.Const(index // cols)))
         if sym is None:
             if primed:
                 raise FormulaError(f"unknown variable '{name}'", span,

@@ -166,7 +166,7 @@ def lower_navigation(m: Mission, ctx: LoweringContext) -> ir.Game:
     for ob in m.obstacles:
         _obstacle(ctx, grid, agent, ob)
     _tasks(ctx, agent)
-    scope = Scope()
+    scope = Scope(grid=(grid.cols, grid.rows))
     scope.symbols.update({p.name: PlaceSym(p.cell) for p in m.places.values()})
     scope.symbols[f"{a}.cell"] = CellSym(f"{a}.x", f"{a}.y")
     for ob in m.obstacles:
