@@ -51,6 +51,8 @@ class CheckResult:
     solution: Solution
     backend: str
     timings: dict[str, float] = field(default_factory=dict)
+    fallback_from: str | None = None
+    """The back end that ran out of memory before ``backend`` solved the game, if any."""
 
     @property
     def realizable(self) -> bool:
@@ -63,6 +65,7 @@ class CheckResult:
             "realizable": self.realizable,
             "init": self.solution.init_semantics.value,
             "backend": self.backend,
+            "fallback_from": self.fallback_from,
             "seconds": round(sum(self.timings.values()), 6),
             "timings": {k: round(v, 6) for k, v in self.timings.items()},
             "variables": {"env": len(self.game.env_vars), "sys": len(self.game.sys_vars)},
@@ -156,10 +159,38 @@ def check(
     reordering: bool | None = None,
     strategy: bool = True,
     reachable: bool = True,
+    fallback: bool = True,
     progress: Progress | None = None,
 ) -> CheckResult:
     """Encode and solve ``game``; ``strategy`` records what extraction needs; ``reachable``
-    solves inside the reachable states (same verdict; the winning region is W ∩ Reach)."""
+    solves inside the reachable states (same verdict; the winning region is W ∩ Reach).
+
+    oxidd has no dynamic reordering, so a game whose BDDs explode under the chosen static
+    order exhausts its node store; with ``fallback`` the game is then solved again on cudd with
+    dynamic reordering (said through ``progress`` and recorded in the result)."""
+    try:
+        return _check(game, backend, init, ordering, reordering, strategy, reachable, progress)
+    except MemoryError as err:
+        if not fallback or backend != "oxidd":
+            raise
+        if progress:
+            progress(f"oxidd ran out of memory ({err}); solving again on cudd with dynamic "
+                     "reordering")
+    result = _check(game, "cudd", init, ordering, True, strategy, reachable, progress)
+    result.fallback_from = "oxidd"
+    return result
+
+
+def _check(
+    game: Game,
+    backend: str,
+    init: InitSemantics,
+    ordering: str,
+    reordering: bool | None,
+    strategy: bool,
+    reachable: bool,
+    progress: Progress | None,
+) -> CheckResult:
     timings: dict[str, float] = {}
     mgr = make_manager(backend, reordering=reordering)
     t0 = time.perf_counter()

@@ -179,3 +179,26 @@ def test_ctrl_c_stops_cleanly(thesis_specs) -> None:  # type: ignore[no-untyped-
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
+
+
+def test_oxidd_out_of_memory_falls_back_to_cudd(monkeypatch: pytest.MonkeyPatch) -> None:
+    import stride.compiler.pipeline as pipeline
+
+    real = pipeline._check
+    tried: list[str] = []
+
+    def exhausted(game, backend, *args):  # type: ignore[no-untyped-def]
+        tried.append(backend)
+        if backend == "oxidd":
+            raise MemoryError("node store full")
+        return real(game, backend, *args)
+
+    monkeypatch.setattr(pipeline, "_check", exhausted)
+    messages: list[str] = []
+    result = pipeline.check(counter_game(), progress=messages.append)
+    assert tried == ["oxidd", "cudd"]
+    assert result.backend == "cudd" and result.fallback_from == "oxidd"
+    assert result.realizable
+    assert any("ran out of memory" in m for m in messages)
+    with pytest.raises(MemoryError):
+        pipeline.check(counter_game(), fallback=False)

@@ -60,7 +60,8 @@ def run(args: argparse.Namespace) -> int:
     t = result.timings
     print(f"  time       {summary['seconds']:.3f} s (load {t['load']:.3f} s, "
           f"encode {t['encode']:.3f} s, solve {t['solve']:.3f} s)")
-    print(f"  back end   {result.backend}, {bdd['bdd_vars']} BDD variables, "
+    fell_back = f" (after {result.fallback_from} ran out of memory)" if result.fallback_from else ""
+    print(f"  back end   {result.backend}{fell_back}, {bdd['bdd_vars']} BDD variables, "
           f"winning region {bdd['winning_nodes']} nodes, peak {bdd['peak_live_nodes']} live nodes")
     print(f"  variables  {len(game.env_vars)} inputs, {len(game.sys_vars)} outputs")
     strat = summary.get("strategy")
