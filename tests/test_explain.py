@@ -62,3 +62,17 @@ def test_cli_explain_reports_user_errors_without_traceback(
     assert main(["explain", "-q", str(f)]) == 2
     err = capsys.readouterr().err
     assert re.search(rf"^{re.escape(str(f))}:2:11: error: unknown agent kind 'robot'$", err, re.M)
+
+
+def test_explain_draws_the_losing_run_on_the_map() -> None:
+    from pathlib import Path
+
+    from stride.commands.explain import explain_text
+
+    example = Path(__file__).resolve().parent.parent / "examples" / "cdc_blocking_obstacle.stride"
+    text = explain_text(str(example))
+    assert "on the map (C = cassie, m = mover):" in text
+    maps = [line for line in text.splitlines() if line.startswith("    #")]
+    assert maps and all("C" in line or "m" in line or "#." in line or "##" in line
+                        for line in maps)
+    assert any("m" in line for line in maps) and any("C" in line for line in maps)

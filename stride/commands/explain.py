@@ -19,6 +19,7 @@ from stride.compiler.counter import CounterStrategy
 from stride.compiler.ir import Conjunct, InitSemantics, Section, Value
 from stride.compiler.pipeline import check, load
 from stride.dsl.diagnostics import Diagnostic, Severity, render, use_colour
+from stride.dsl.world import Grid
 
 SECTION_WORDS = {
     Section.ENV_INIT: "assumption (initial)",
@@ -56,6 +57,49 @@ def _format_values(values: dict[str, Value]) -> str:
     return ", ".join(f"{k}={v}" for k, v in values.items())
 
 
+def _mission_grid(path: str) -> tuple[Grid, dict[str, str]] | None:
+    """The world grid of a mission file and a one-letter mark for every agent and obstacle,
+    for drawing plays on the map; ``None`` for other files."""
+    if not path.endswith(".stride"):
+        return None
+    from stride.dsl.check import parse_mission
+
+    with open(path, encoding="utf-8") as fh:
+        mission = parse_mission(fh.read(), path)
+    if mission.grid is None:
+        return None
+    marks: dict[str, str] = {}
+    for i, agent in enumerate(mission.agents):
+        marks[agent.name] = agent.name[:1].upper() or str(i)
+    for obstacle in mission.obstacles:
+        letter = obstacle.name[:1].lower() or "o"
+        marks[obstacle.name] = letter if letter not in marks.values() else "o"
+    return mission.grid, marks
+
+
+def draw_steps(grid: Grid, marks: dict[str, str], steps: list[dict[str, Value]],
+               per_row: int = 4) -> list[str]:
+    """Each step's positions drawn on the map (walls as in the file, ``*`` where two meet),
+    ``per_row`` maps side by side."""
+    frames: list[list[str]] = []
+    for k, values in enumerate(steps):
+        rows = [list(r) for r in grid.chars]
+        for name, mark in marks.items():
+            x, y = values.get(f"{name}.x"), values.get(f"{name}.y")
+            if isinstance(x, int) and isinstance(y, int) and 0 <= y < grid.rows \
+                    and 0 <= x < grid.cols:
+                rows[y][x] = "*" if rows[y][x] in marks.values() else mark
+        title = f"step {k}".ljust(grid.cols)
+        frames.append([title] + ["".join(r) for r in rows])
+    out: list[str] = []
+    for start in range(0, len(frames), per_row):
+        group = frames[start:start + per_row]
+        for line in zip(*group, strict=True):
+            out.append("    " + "   ".join(line))
+        out.append("")
+    return out
+
+
 def explain_text(path: str, *, backend: str = "oxidd",
                  init: InitSemantics = InitSemantics.FORALL_EXISTS, ordering: str = "auto",
                  steps: int = 12, colour: bool = False) -> str:
@@ -87,6 +131,12 @@ def explain_text(path: str, *, backend: str = "oxidd",
         for k, step in enumerate(play.steps):
             mark = " <- loop starts" if play.loop_start == k else ""
             out.append(f"  step {k}: {_format_values(step.values)}{mark}")
+        drawing = _mission_grid(path)
+        if drawing is not None:
+            grid, marks = drawing
+            legend = ", ".join(f"{m} = {n}" for n, m in marks.items())
+            out.append(f"  on the map ({legend}):")
+            out += draw_steps(grid, marks, [s.values for s in play.steps])
         if play.outcome == "deadlock":
             out.append(f"  then the environment plays {_format_values(play.last_input)} and "
                        "the system has no move that keeps its guarantees.")
