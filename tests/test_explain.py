@@ -73,6 +73,6 @@ def test_explain_draws_the_losing_run_on_the_map() -> None:
     text = explain_text(str(example))
     assert "on the map (C = cassie, m = mover):" in text
     maps = [line for line in text.splitlines() if line.startswith("    #")]
-    assert maps and all("C" in line or "m" in line or "#." in line or "##" in line
-                        for line in maps)
-    assert any("m" in line for line in maps) and any("C" in line for line in maps)
+    assert len(maps) % 7 == 0 and maps  # whole 13x7 maps, side by side
+    assert sum(line.count("C") for line in maps) >= 1
+    assert sum(line.count("m") for line in maps) >= 1
