@@ -83,9 +83,10 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-AUTO_SIFT_NODES = 5_000
+AUTO_SIFT_NODES = 1_000
 """``auto`` ordering: when the relations (ρe + ρs nodes) under the static interleaved order are
-larger than this, a sifted order is tried too, and the one with smaller relations is kept."""
+larger than this, a sifted order is tried too, and the faster of the two on a probe of the
+solver's first steps is kept."""
 
 
 SIFT_SECONDS = 12.0
@@ -125,7 +126,8 @@ def encode_ordered(
     progress: Progress | None = None,
 ) -> SymbolicGame:
     """Encode under an ordering heuristic: a static one, ``sift`` (CUDD's sifting finds the
-    order) or ``auto`` (static interleaved, re-encoded sifted when the relations are large)."""
+    order) or ``auto`` (static interleaved; when its relations are not tiny, also the sifted
+    order, keeping whichever runs the solver's first steps faster)."""
     if ordering == "sift":
         levels = sifted_levels(game, seconds_hint=progress)
         return encode(game, mgr, levels=levels, progress=progress)
@@ -145,9 +147,35 @@ def encode_ordered(
         return sym
     fresh = make_manager(mgr.name, reordering=reordering)
     sifted = encode(game, fresh, levels=found, progress=progress)
-    if sifted.stats["env_trans_nodes"] + sifted.stats["sys_trans_nodes"] < size:
-        return sifted
-    return sym
+    # Smaller relations do not mean faster fixpoints (on grid worlds the sifted order is
+    # smaller and ten times slower): race both orders on the solver's own first steps.
+    static_s, sifted_s = probe_seconds(sym), probe_seconds(sifted)
+    if progress:
+        progress(f"order race: static {static_s:.3f} s, sifted {sifted_s:.3f} s "
+                 f"over {PROBE_STEPS} fixpoint steps")
+    return sifted if sifted_s < static_s else sym
+
+
+PROBE_STEPS = 3
+"""Fixpoint steps of the order race in :func:`encode_ordered`."""
+
+
+def probe_seconds(sym: SymbolicGame, steps: int = PROBE_STEPS) -> float:
+    """The time of the reachable states and the first ``steps`` steps of the solver's first X
+    fixpoint (goal 0, ring 0, assumption 0): a cheap sample of the real work under an order."""
+    from stride.compiler.solve import cpre, reachable_states
+
+    t0 = time.perf_counter()
+    z = reachable_states(sym)
+    reach_goal = sym.sys_live[0] & sym.prime(z)
+    not_a = ~sym.env_live[0]
+    x = z
+    for _ in range(steps):
+        new_x = cpre(sym, reach_goal | (not_a & sym.prime(x))) & z
+        if new_x == x:
+            break
+        x = new_x
+    return time.perf_counter() - t0
 
 
 def check(
