@@ -83,7 +83,7 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-AUTO_SIFT_NODES = 1_000
+AUTO_SIFT_NODES = 2_000
 """``auto`` ordering: when the relations (ρe + ρs nodes) under the static interleaved order are
 larger than this, a sifted order is tried too, and the faster of the two on a probe of the
 solver's first steps is kept."""
