@@ -149,9 +149,11 @@ def encode_ordered(
     sifted = encode(game, fresh, levels=found, progress=progress)
     # Smaller relations do not mean faster fixpoints (on grid worlds the sifted order is
     # smaller and ten times slower): race both orders on the solver's own first steps.
-    static_s, sifted_s = probe_seconds(sym), probe_seconds(sifted)
+    sifted_s = probe_seconds(sifted)
+    static_s = probe_seconds(sym, budget=sifted_s)
     if progress:
-        progress(f"order race: static {static_s:.3f} s, sifted {sifted_s:.3f} s "
+        shown = f"{static_s:.3f} s" if static_s != float("inf") else f"> {sifted_s:.3f} s"
+        progress(f"order race: static {shown}, sifted {sifted_s:.3f} s "
                  f"over {PROBE_STEPS} fixpoint steps")
     return sifted if sifted_s < static_s else sym
 
@@ -160,13 +162,18 @@ PROBE_STEPS = 3
 """Fixpoint steps of the order race in :func:`encode_ordered`."""
 
 
-def probe_seconds(sym: SymbolicGame, steps: int = PROBE_STEPS) -> float:
+def probe_seconds(sym: SymbolicGame, steps: int = PROBE_STEPS,
+                  budget: float | None = None) -> float:
     """The time of the reachable states and the first ``steps`` steps of the solver's first X
-    fixpoint (goal 0, ring 0, assumption 0): a cheap sample of the real work under an order."""
+    fixpoint (goal 0, ring 0, assumption 0): a cheap sample of the real work under an order.
+    Infinite once more than ``budget`` seconds have gone (checked between steps)."""
     from stride.compiler.solve import cpre, reachable_states
 
     t0 = time.perf_counter()
-    z = reachable_states(sym)
+    deadline = None if budget is None else t0 + budget
+    z = reachable_states(sym, deadline)
+    if z is None:
+        return float("inf")
     reach_goal = sym.sys_live[0] & sym.prime(z)
     not_a = ~sym.env_live[0]
     x = z
@@ -175,6 +182,8 @@ def probe_seconds(sym: SymbolicGame, steps: int = PROBE_STEPS) -> float:
         if new_x == x:
             break
         x = new_x
+        if deadline is not None and time.perf_counter() > deadline:
+            return float("inf")
     return time.perf_counter() - t0
 
 

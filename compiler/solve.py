@@ -86,9 +86,10 @@ def winning_initial(sym: SymbolicGame, winning: Function, semantics: InitSemanti
     return bool((env_ok & ~good) == mgr.false)
 
 
-def reachable_states(sym: SymbolicGame) -> Function:
+def reachable_states(sym: SymbolicGame, deadline: float | None = None) -> Function | None:
     """μR. (θe ∧ θs) ∨ post(R), post(R) = (∃V. R ∧ ρe ∧ ρs)[V′ ↦ V]: every state some play
-    from an initial state can visit, whoever moves."""
+    from an initial state can visit, whoever moves.  ``None`` once ``time.perf_counter()``
+    passes ``deadline`` (checked between image steps)."""
     mgr = sym.mgr
     # never ρe ∧ ρs, nor a partitioned ρ whole: either can explode; the frontier keeps
     # every intermediate product small
@@ -101,6 +102,8 @@ def reachable_states(sym: SymbolicGame) -> Function:
         post = sym.unprime(mgr.and_exists(parts[-1], f, sym.all_cur))
         frontier = post & ~reach
         reach = reach | post
+        if deadline is not None and time.perf_counter() > deadline:
+            return None
     return reach
 
 
@@ -123,7 +126,11 @@ def solve(
     t0 = time.perf_counter()
     stats = SolveStats()
     goals, assumptions = sym.sys_live, sym.env_live
-    z = reachable_states(sym) if reachable else mgr.true
+    z = mgr.true
+    if reachable:
+        reach = reachable_states(sym)
+        assert reach is not None
+        z = reach
     entries: list[StrategyEntry] = []
     previous_x: dict[tuple[int, int, int], Function] = {}
     while True:
