@@ -76,3 +76,20 @@ def test_slugsin_round_trip_has_equal_bdds(game: Game) -> None:
     again = parse_slugsin(to_slugsin(game), "roundtrip.slugsin")
     assert {v.name for v in again.variables} == {v.name for v in game.variables}
     _sections_equal(game, again)
+
+
+def test_export_refuses_what_slugs_cannot_say() -> None:
+    import pytest
+    from stride.compiler.ir import BoolDomain, Conjunct, Variable
+    from stride.dsl.diagnostics import Span, StrideError
+
+    span = Span("g.game", 4, 1, 4, 5)
+    game = Game("g", (Variable("e", BoolDomain(), "env"), Variable("s", BoolDomain(), "sys")),
+                env_init=(Conjunct(Var("s"), span, "reads an output"),),
+                env_liveness=(Conjunct(Var("s", True), Span("g.game", 6, 1, 6, 2), "next out"),))
+    for writer in (to_structuredslugs, to_slugsin):
+        with pytest.raises(StrideError) as err:
+            writer(game)
+        messages = [(d.span.line if d.span else 0, d.message) for d in err.value.diagnostics]
+        assert messages[0][0] == 4 and "ENV_INIT may only mention inputs ('s')" in messages[0][1]
+        assert messages[1][0] == 6 and "next value of an output ('s'')" in messages[1][1]

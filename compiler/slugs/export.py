@@ -19,8 +19,10 @@ from __future__ import annotations
 
 import re
 
-from stride.compiler.ir import BoolDomain, EnumDomain, Game, IntDomain, Section, Variable
+from stride.compiler.ir import BoolDomain, EnumDomain, Game, IntDomain, Section, Variable, walk
+from stride.compiler.ir import Var as IrVar
 from stride.compiler.slugs.bitblast import Circuit, bit_names, int_range, range_constraint
+from stride.compiler.slugs.common import access_error
 from stride.compiler.slugs.lower import (
     BAnd,
     BBinary,
@@ -86,7 +88,33 @@ def _header(game: Game, names: dict[str, str], fmt: str) -> list[str]:
     return lines
 
 
+def _expressible(game: Game) -> None:
+    """Refuse what SLUGS' sections cannot say (outputs in ENV_INIT, next outputs in ENV_TRANS
+    or ENV_LIVENESS), at the conjunct — rather than write a file SLUGS would reject."""
+    problems: list[Diagnostic] = []
+    for section in _SECTION_ORDER:
+        for conjunct in game.section(section):
+            seen: set[tuple[str, bool]] = set()
+            for node in walk(conjunct.formula):
+                if not isinstance(node, IrVar) or not game.has_var(node.name):
+                    continue
+                key = (node.name, node.primed)
+                reason = access_error(section, game.var(node.name).owner, node.primed)
+                if reason and key not in seen:
+                    seen.add(key)
+                    name = node.name + ("'" if node.primed else "")
+                    label = f" ({conjunct.label})" if conjunct.label else ""
+                    problems.append(Diagnostic.error(
+                        f"SLUGS cannot express this conjunct{label}: {reason} ('{name}')",
+                        conjunct.span,
+                        hint="stride solves such games itself; SLUGS' formats cannot hold them",
+                    ))
+    if problems:
+        raise StrideError(problems)
+
+
 def _lowered(game: Game) -> tuple[Lowering, dict[Section, list[tuple[str, BExpr]]]]:
+    _expressible(game)
     low = Lowering(game)
     sections = {s: [(c.label, low.formula(c.formula)) for c in game.section(s)]
                 for s in _SECTION_ORDER}
