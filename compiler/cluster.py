@@ -26,6 +26,7 @@ class Clusters:
     """The variables this relation's products quantify (its next-state variables)."""
     _schedule: list[VarSet] = field(default_factory=list)
     _first: VarSet | None = None
+    """The quantified variables no cluster mentions (``None`` when there are none)."""
 
     def __post_init__(self) -> None:
         supports = [self.mgr.support(p) & self.quantified for p in self.parts]
@@ -36,8 +37,8 @@ class Clusters:
             later |= supports[i]
         self._schedule = [self.mgr.varset(s) for s in schedule]
         # variables no cluster mentions can go at once
-        self._first = self.mgr.varset(self.quantified - later)
-        self._only_target = frozenset(self.quantified - later)
+        only_target = self.quantified - later
+        self._first = self.mgr.varset(only_target) if only_target else None
 
     def node_count(self) -> int:
         return sum(self.mgr.node_count(p) for p in self.parts)
@@ -58,8 +59,7 @@ class Clusters:
     def exists_and(self, target: Function) -> Function:
         """∃Q. (ρ ∧ target) by early quantification."""
         mgr = self.mgr
-        assert self._first is not None
-        f = mgr.exists(target, self._first) if self._only_target else target
+        f = target if self._first is None else mgr.exists(target, self._first)
         for part, q in zip(self.parts, self._schedule, strict=True):
             f = mgr.and_exists(part, f, q)
         return f

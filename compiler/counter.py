@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from stride.compiler.bdd.protocol import Function
 from stride.compiler.encode import SymbolicGame
 from stride.compiler.ir import InitSemantics, Value
-from stride.compiler.strategy import _bits_msb_first
+from stride.compiler.strategy import bits_msb_first
 
 Progress = Callable[[str], None]
 
@@ -108,19 +108,18 @@ class CounterStrategy:
         self.env_names = [v.name for v in sym.game.env_vars]
         self.sys_names = [v.name for v in sym.game.sys_vars]
         self.names = [v.name for v in sym.game.variables]
-        self.env_next_bits = _bits_msb_first(sym, self.env_names, True)
-        self.sys_next_bits = _bits_msb_first(sym, self.sys_names, True)
+        self.env_next_bits = bits_msb_first(sym, self.env_names, True)
+        self.sys_next_bits = bits_msb_first(sym, self.sys_names, True)
 
     # ------------------------------------------------------------------------------------
-    def _mode_of(self, state: dict[int, bool], prefer_j: int | None = None) -> int | None:
+    def _mode_of(self, state: dict[int, bool]) -> int | None:
+        """The first mode (least Z ring) whose Y contains ``state``."""
         mgr = self.mgr
         best = None
         for n, mode in enumerate(self.modes):
             if mgr.restrict(mode.y, state) == mgr.false:
                 continue
             if best is None or self.modes[best].k > mode.k:
-                best = n
-            elif self.modes[best].k == mode.k and mode.j == prefer_j:
                 best = n
         return best
 
@@ -150,8 +149,8 @@ class CounterStrategy:
         """A losing initial state (the environment's choice of inputs, then the least system
         answer); ``None`` if the system has no initial answer at all."""
         sym, mgr = self.sym, self.mgr
-        env_cur = _bits_msb_first(sym, self.env_names, False)
-        sys_cur = _bits_msb_first(sym, self.sys_names, False)
+        env_cur = bits_msb_first(sym, self.env_names, False)
+        sys_cur = bits_msb_first(sym, self.sys_names, False)
         both = sym.env_init & sym.sys_init
         if init is InitSemantics.ROBOTICS:
             return mgr.pick(both & self.losing, env_cur + sys_cur)

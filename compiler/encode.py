@@ -122,6 +122,8 @@ class SymbolicGame:
     ranges: dict[str, Function] = field(default_factory=dict)
     """Range constraints: ``env``/``sys`` next values, ``env0``/``sys0`` current values."""
     cluster_limit: int = 2000
+    reach: Function | None = None
+    """The reachable states, once :func:`stride.compiler.solve.reachable_states` computed them."""
     encode_seconds: float = 0.0
     stats: dict[str, int] = field(default_factory=dict)
 
@@ -135,20 +137,6 @@ class SymbolicGame:
     def state_vars(self, owner: str | None = None) -> list[int]:
         bits = self.bits.values()
         return [b for vb in bits if owner in (None, vb.variable.owner) for b in vb.cur]
-
-    def next_state_vars(self, owner: str | None = None) -> list[int]:
-        bits = self.bits.values()
-        return [b for vb in bits if owner in (None, vb.variable.owner) for b in vb.nxt]
-
-    def assignment_cube(self, values: dict[str, Value], primed: bool = False) -> Function:
-        f = self.mgr.true
-        for name, value in values.items():
-            vb = self.bits[name]
-            code = value_code(vb.variable.domain, value)
-            idx = vb.nxt if primed else vb.cur
-            for k, b in enumerate(idx):
-                f = f & (self.mgr.var(b) if (code >> k) & 1 else ~self.mgr.var(b))
-        return f
 
     def bit_assignment(self, values: dict[str, Value], primed: bool = False) -> dict[int, bool]:
         out: dict[int, bool] = {}
@@ -181,11 +169,6 @@ class SymbolicGame:
         }
         return _assemble(self.game, mgr, self.bits, parts, self.ranges, self.cluster_limit)
 
-    def env_trans_bdd(self) -> Function:
-        return self.env_trans.conjunction()
-
-    def sys_trans_bdd(self) -> Function:
-        return self.sys_trans.conjunction()
 
 
 # ---------------------------------------------------------------------------------------------

@@ -49,9 +49,6 @@ class SolveStats:
     winning_nodes: int = 0
     peak_live_nodes: int = 0
 
-    def as_dict(self) -> dict[str, float | int]:
-        return dict(self.__dict__)
-
 
 @dataclass
 class Solution:
@@ -89,7 +86,9 @@ def winning_initial(sym: SymbolicGame, winning: Function, semantics: InitSemanti
 def reachable_states(sym: SymbolicGame, deadline: float | None = None) -> Function | None:
     """μR. (θe ∧ θs) ∨ post(R), post(R) = (∃V. R ∧ ρe ∧ ρs)[V′ ↦ V]: every state some play
     from an initial state can visit, whoever moves.  ``None`` once ``time.perf_counter()``
-    passes ``deadline`` (checked between image steps)."""
+    passes ``deadline`` (checked between image steps).  Computed once per game (cached)."""
+    if sym.reach is not None:
+        return sym.reach
     mgr = sym.mgr
     # never ρe ∧ ρs, nor a partitioned ρ whole: either can explode; the frontier keeps
     # every intermediate product small
@@ -104,6 +103,7 @@ def reachable_states(sym: SymbolicGame, deadline: float | None = None) -> Functi
         reach = reach | post
         if deadline is not None and time.perf_counter() > deadline:
             return None
+    sym.reach = reach
     return reach
 
 

@@ -36,7 +36,8 @@ class ExtractStats:
     seconds: float = 0.0
 
 
-def _bits_msb_first(sym: SymbolicGame, names: list[str], primed: bool) -> list[int]:
+def bits_msb_first(sym: SymbolicGame, names: list[str], primed: bool) -> list[int]:
+    """The BDD variables of ``names`` (current or next), each most significant bit first."""
     out: list[int] = []
     for name in names:
         vb = sym.bits[name]
@@ -70,10 +71,10 @@ class Extractor:
         self.mgr = sym.mgr
         self.env_names = [v.name for v in sym.game.env_vars]
         self.sys_names = [v.name for v in sym.game.sys_vars]
-        self.env_next_bits = _bits_msb_first(sym, self.env_names, True)
-        self.sys_next_bits = _bits_msb_first(sym, self.sys_names, True)
-        self.sys_cur_bits = _bits_msb_first(sym, self.sys_names, False)
-        self.env_cur_bits = _bits_msb_first(sym, self.env_names, False)
+        self.env_next_bits = bits_msb_first(sym, self.env_names, True)
+        self.sys_next_bits = bits_msb_first(sym, self.sys_names, True)
+        self.sys_cur_bits = bits_msb_first(sym, self.sys_names, False)
+        self.env_cur_bits = bits_msb_first(sym, self.env_names, False)
         z_next = sym.prime(solution.winning)
         self.reach = [g & z_next for g in sym.sys_live]
         self.entries: list[list[tuple[Function, Function]]] = [[] for _ in sym.sys_live]

@@ -19,8 +19,7 @@ from pathlib import Path
 
 from stride.compiler.core import unrealizable_core
 from stride.compiler.counter import CounterStrategy
-from stride.compiler.ir import Game
-from stride.compiler.pipeline import check, load
+from stride.compiler.pipeline import CheckResult, check, load
 from stride.dsl.diagnostics import StrideError, render_all
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -42,7 +41,7 @@ def run_one(path: Path) -> None:
           f"({len(game.env_vars)} inputs, {len(game.sys_vars)} outputs, "
           f"{result.sym.stats['bdd_vars']} BDD variables, back end {result.backend})")
     if result.realizable:
-        compile_and_run(path, game)
+        compile_and_run(path, result)
         return
     core = unrealizable_core(result.sym, result.solution.init_semantics)
     print(f"   unrealizable core ({len(core.guarantees)} guarantees, {core.solves} solves):")
@@ -60,17 +59,18 @@ def run_one(path: Path) -> None:
         print(f"     {k:2d}: {values}{marker}")
 
 
-def compile_and_run(path: Path, game: Game, steps: int = 200) -> None:
-    """Certify and emit the controller, then run its C and Python forms side by side."""
+def compile_and_run(path: Path, result: CheckResult, steps: int = 200) -> None:
+    """Certify and emit the solved game's controller, then run its C and Python forms side
+    by side."""
     from stride.compiler.emit import write
-    from stride.compiler.emit.build import compile_game
+    from stride.compiler.emit.build import compile_result
     from stride.compiler.emit.render import Provenance
     from stride.runtime.controller import load as load_controller
 
     name = path.stem if path.suffix == ".stride" else f"{path.stem}_{path.suffix[1:]}"
     prov = Provenance(source=str(path.relative_to(EXAMPLES.parent)),
                       source_sha256=hashlib.sha256(path.read_bytes()).hexdigest())
-    compiled = compile_game(game, name, prov)
+    compiled = compile_result(result, name, prov)
     written = write(compiled.files, OUT / name)
     t = compiled.tables
     print(f"   controller: {t.num_nodes} nodes, {t.num_edges} edges (minimised), "

@@ -12,7 +12,7 @@ from stride.compiler.certify import CertifyReport, certify
 from stride.compiler.emit import Provenance, Tables, build_tables, emit
 from stride.compiler.ir import Game, InitSemantics
 from stride.compiler.machine import Machine
-from stride.compiler.pipeline import check, load
+from stride.compiler.pipeline import CheckResult, check, load
 from stride.compiler.strategy import extract, minimise
 from stride.dsl.diagnostics import Diagnostic, StrideError
 
@@ -38,10 +38,19 @@ def compile_game(game: Game, name: str, provenance: Provenance, *,
                  ordering: str = "auto", minimised: bool = True, annotate: bool = True,
                  dot: bool | None = None, progress: Progress | None = None) -> Compiled:
     """Solve, extract, certify and emit ``game``; :class:`StrideError` when unrealizable."""
-    timings: dict[str, float] = {}
     res = check(game, backend=backend, init=init, ordering=ordering, strategy=True,
                 progress=progress)
-    timings.update(res.timings)
+    return compile_result(res, name, provenance, minimised=minimised, annotate=annotate,
+                          dot=dot, progress=progress)
+
+
+def compile_result(res: CheckResult, name: str, provenance: Provenance, *,
+                   minimised: bool = True, annotate: bool = True, dot: bool | None = None,
+                   progress: Progress | None = None) -> Compiled:
+    """Extract, certify and emit the controller of an already solved game (solved with
+    ``strategy=True``); :class:`StrideError` when it is unrealizable."""
+    game, init = res.game, res.solution.init_semantics
+    timings: dict[str, float] = dict(res.timings)
     if not res.realizable:
         raise Unrealizable(Diagnostic.error(
             f"'{game.name}' is unrealizable: no controller can guarantee it",
