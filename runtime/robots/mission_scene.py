@@ -1,0 +1,362 @@
+"""The MuJoCo scene of a mission: floor, walls, stairs, doors, moving obstacles and agents.
+
+World frame (metres): x east = (col + 0.5)·cell, y north = (rows − row − 0.5)·cell (row 0 is
+the map's top, northern row), z up = the cell's ground height (:func:`cell_center`).
+
+Ground heights come from the legend's stairs: a ``stairs(up h)`` cell's tread is ``h`` above
+its western neighbour (``down h``: below), a cell east of a stairs cell is level with its tread
+and neighbours to the north and south are level with each other (stairs are climbed east or
+west, thesis §3.6). Each connected part of the map is then shifted so its lowest cell is at 0.
+A map whose stairs disagree (two routes giving one cell two heights) is reported at the world.
+
+The checked :class:`~stride.dsl.check.Mission` keeps legend kinds but not the stairs'
+heights, so they are read back from the world block's source text (the registered text of
+``parse_mission``, or the file); a stairs kind written without a height rises
+:data:`DEFAULT_RISE`.
+
+Geometry: wall cells become boxes, runs of cells merged into rectangles that cover exactly the
+wall cells; cells above the ground become raised blocks (also merged, by height); each door cell
+(legend kind ``door``, or a resolvable resolved by ``push``) gets a double door whose two leaves
+close across the passage and, open, fold flat against the cell's side walls; obstacles are
+mobile-robot-sized mocap cylinders; a biped is Cassie standing at its start, a quadcopter the
+hector quadrotor hovering :data:`QUAD_ALTITUDE` above its start. Wheeled and ground agents and
+``uncertain`` cells have no geometry here.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections import deque
+from collections.abc import Iterable
+from functools import lru_cache
+
+import numpy as np
+from stride.dsl.check import Mission
+from stride.dsl.diagnostics import SOURCES, Diagnostic, Span, StrideError
+from stride.dsl.units import UNITS
+from stride.dsl.world import Cell, Grid
+from stride.runtime.robots import cassie, quadrotor
+from stride.runtime.robots.pinocchio_model import PinocchioRobot, build_pinocchio
+from stride.runtime.robots.scene import (
+    Agent,
+    Box,
+    Door,
+    MovingObstacle,
+    Scene,
+    SceneGeometry,
+    Stair,
+    build_scene,
+)
+from stride.runtime.robots.transforms import Matrix, transform, yaw_matrix
+
+DEFAULT_RISE = 0.2
+"""Rise of a ``stairs`` legend kind written without a height (metres)."""
+WALL_HEIGHT = 1.2
+"""Walls stand this far above the highest ground (low enough for a camera to see over)."""
+QUAD_ALTITUDE = 1.5
+"""The quadrotor's height above the ground of its cell."""
+OBSTACLE_RADIUS = 0.3
+OBSTACLE_HEIGHT = 0.45
+"""Moving obstacles are mobile robots: 0.6 m across, 0.45 m tall."""
+DOOR_THICKNESS = 0.06
+HEADINGS = {"east": 0.0, "north": math.pi / 2, "west": math.pi, "south": -math.pi / 2}
+
+_STAIRS_ENTRY = re.compile(
+    r"'(.)'\s*:\s*stairs\s*(?:\(\s*(up|down|height)?\s*([-+]?\d+(?:\.\d*)?|\.\d+)\s*(\w+)?\s*\))?"
+)
+
+
+def _grid(mission: Mission) -> tuple[Grid, float]:
+    grid = mission.grid
+    where = mission.world_span or mission.span
+    if grid is None:
+        raise StrideError(
+            Diagnostic.error(
+                f"mission '{mission.name}' has no world to simulate",
+                where,
+                hint='add a world block: world NAME { cell 1 m  map """ … """ }',
+            )
+        )
+    if grid.cell_size is None:
+        raise StrideError(
+            Diagnostic.error(
+                f"world '{grid.name}' has no cell size, so its cells have no size in metres",
+                where,
+                hint="add e.g. 'cell 2.7 m' to the world block",
+            )
+        )
+    return grid, float(grid.cell_size)
+
+
+def _world_text(file: str, span: Span | None) -> str | None:
+    if span is None:
+        return None
+    lines = [SOURCES.line(file, n) for n in range(span.line, span.end_line + 1)]
+    if any(line is None for line in lines):
+        return None
+    return "\n".join(line for line in lines if line is not None)
+
+
+def stair_rises(mission: Mission) -> dict[str, float]:
+    """Map character → rise (metres, negative for ``down``) of each stairs legend entry."""
+    grid, _ = _grid(mission)
+    chars = {
+        grid.chars[r][c] for r in range(grid.rows) for c in range(grid.cols)
+        if grid.kinds[r][c] == "stairs"
+    }
+    if not chars:
+        return {}
+    text = _world_text(mission.file, mission.world_span)
+    rises = {ch: DEFAULT_RISE for ch in chars}
+    if text is None:
+        raise StrideError(
+            Diagnostic.error(
+                "the stairs' heights are in the world block's source, which is not available",
+                mission.world_span,
+                hint="check the mission with parse_mission(text, path) in this process, or "
+                "keep the file where it was checked",
+            )
+        )
+    for match in _STAIRS_ENTRY.finditer(text):
+        ch, word, value, unit = match.groups()
+        if ch not in chars or value is None:
+            continue
+        factor = UNITS.get(unit or "", ("length", float("nan")))[1]
+        rises[ch] = float(value) * factor * (-1.0 if word == "down" else 1.0)
+    return rises
+
+
+def ground_heights(mission: Mission) -> dict[Cell, float]:
+    """Ground height (metres) of every cell that is not a wall (see the module docstring)."""
+    grid, _ = _grid(mission)
+    rises = stair_rises(mission)
+    return dict(_heights(grid, tuple(sorted(rises.items())), mission.world_span))
+
+
+@lru_cache(maxsize=32)
+def _heights(
+    grid: Grid, rises: tuple[tuple[str, float], ...], span: Span | None
+) -> tuple[tuple[Cell, float], ...]:
+    rise = dict(rises)
+
+    def up(cell: Cell) -> float:  # the cell's tread above its western neighbour
+        return rise.get(grid.chars[cell[1]][cell[0]], 0.0) if grid.kind(cell) == "stairs" else 0.0
+
+    heights: dict[Cell, float] = {}
+    for seed in grid.cells():
+        if grid.kind(seed) == "wall" or seed in heights:
+            continue
+        part = {seed: 0.0}
+        queue = deque([seed])
+        while queue:
+            c, r = cell = queue.popleft()
+            h = part[cell]
+            for nb, dh in (
+                ((c + 1, r), up((c + 1, r)) if grid.contains((c + 1, r)) else 0.0),
+                ((c - 1, r), -up(cell)),
+                ((c, r + 1), 0.0),
+                ((c, r - 1), 0.0),
+            ):
+                if not grid.contains(nb) or grid.kind(nb) == "wall":
+                    continue
+                if nb not in part:
+                    part[nb] = h + dh
+                    queue.append(nb)
+                elif abs(part[nb] - (h + dh)) > 1e-9:
+                    raise StrideError(
+                        Diagnostic.error(
+                            f"the stairs give cell {grid.describe(nb)} two ground heights, "
+                            f"{part[nb]:g} m and {h + dh:g} m",
+                            span,
+                            hint="a stairs cell rises above its western neighbour; "
+                            + grid.excerpt(nb),
+                        )
+                    )
+        low = min(part.values())
+        heights.update({cell: h - low for cell, h in part.items()})
+    return tuple(sorted(heights.items()))
+
+
+def cell_center(mission: Mission, cell: Cell) -> tuple[float, float, float]:
+    """The centre of ``cell`` = (col, row) on its ground, in the world frame (metres)."""
+    grid, size = _grid(mission)
+    if not grid.contains(cell):
+        raise StrideError(
+            Diagnostic.error(
+                f"cell {cell} is outside the map ({grid.cols} columns × {grid.rows} rows)",
+                mission.world_span,
+            )
+        )
+    z = 0.0
+    if grid.kind(cell) != "wall":
+        z = dict(_heights(grid, tuple(sorted(stair_rises(mission).items())),
+                          mission.world_span))[cell]
+    col, row = cell
+    return ((col + 0.5) * size, (grid.rows - row - 0.5) * size, z)
+
+
+def merge_cells(cells: Iterable[Cell]) -> list[tuple[int, int, int, int]]:
+    """Disjoint rectangles ``(col0, row0, col1, row1)`` (inclusive) covering exactly ``cells``:
+    runs along each row, stacked with equal runs of the rows below."""
+    todo = set(cells)
+    out = []
+    for c, r in sorted(todo, key=lambda cell: (cell[1], cell[0])):
+        if (c, r) not in todo:
+            continue
+        c1 = c
+        while (c1 + 1, r) in todo:
+            c1 += 1
+        r1 = r
+        while all((k, r1 + 1) in todo for k in range(c, c1 + 1)):
+            r1 += 1
+        for rr in range(r, r1 + 1):
+            for k in range(c, c1 + 1):
+                todo.discard((k, rr))
+        out.append((c, r, c1, r1))
+    return out
+
+
+def _rect(grid: Grid, size: float, rect: tuple[int, int, int, int]) -> tuple[float, ...]:
+    """Centre (x, y) and extent (x, y) of a rectangle of cells."""
+    c0, r0, c1, r1 = rect
+    x0, x1 = c0 * size, (c1 + 1) * size
+    y0, y1 = (grid.rows - r1 - 1) * size, (grid.rows - r0) * size
+    return (x0 + x1) / 2, (y0 + y1) / 2, x1 - x0, y1 - y0
+
+
+def door_cells(mission: Mission) -> dict[str, Cell]:
+    """Door name → cell: resolvables on door cells or resolved by ``push`` under their own
+    names, other door cells as ``door_<col>_<row>``."""
+    grid, _ = _grid(mission)
+    doors: dict[str, Cell] = {}
+    for res in mission.resolvables:
+        if grid.kind(res.cell) == "door" or (res.resolved_by and res.resolved_by[0] == "push"):
+            doors[res.name] = res.cell
+    taken = set(doors.values())
+    for cell in grid.cells("door"):
+        if cell not in taken:
+            doors[f"door_{cell[0]}_{cell[1]}"] = cell
+    return doors
+
+
+def _door_leaves(
+    mission: Mission, name: str, cell: Cell, size: float, height: float
+) -> list[tuple[Door, float]]:
+    """The two leaves of a door and each one's opening angle."""
+    grid = mission.grid
+    assert grid is not None
+    x, y, _ = cell_center(mission, cell)
+    c, r = cell
+
+    def open_(nb: Cell) -> bool:
+        return grid.contains(nb) and grid.kind(nb) != "wall"
+
+    east_west = open_((c - 1, r)) or open_((c + 1, r))
+    if east_west and (open_((c, r - 1)) or open_((c, r + 1))):
+        east_west = open_((c - 1, r)) and open_((c + 1, r))
+    half = size / 2 - DOOR_THICKNESS / 2
+    leaves = []
+    for k, sign in ((1, 1.0), (2, -1.0)):
+        if east_west:  # passage along x: leaves close across y, hinged on the side walls
+            hinge, yaw = (x, y - sign * half), sign * math.pi / 2
+        else:  # passage along y: leaves close across x
+            hinge, yaw = (x - sign * half, y), (0.0 if sign > 0 else math.pi)
+        leaf = Door(f"{name}-{k}", hinge, size / 2 - DOOR_THICKNESS, height, DOOR_THICKNESS, yaw)
+        leaves.append((leaf, -sign * math.pi / 2 if east_west else sign * math.pi / 2))
+    return leaves
+
+
+@lru_cache(maxsize=1)
+def _cassie() -> tuple[PinocchioRobot, Matrix]:
+    robot = build_pinocchio(cassie.cassie_tree())
+    return robot, cassie.standing_pose(robot).q
+
+
+def cassie_robot() -> PinocchioRobot:
+    """Cassie's Pinocchio model (shared, built once)."""
+    return _cassie()[0]
+
+
+def standing_at(x: float, y: float, z: float, yaw: float) -> Matrix:
+    """Cassie's standing configuration moved to stand at ``(x, y)`` on ground ``z``."""
+    robot, q = _cassie()
+    pelvis = np.array(q[:3]) + (x, y, z)
+    return robot.set_root(q, transform(yaw_matrix(yaw), pelvis))
+
+
+class MissionScene:
+    """A mission's scene and the names playback needs to drive it."""
+
+    def __init__(self, mission: Mission, scene: Scene, doors: dict[str, list[tuple[str, float]]],
+                 bipeds: list[str], quads: list[str]) -> None:
+        self.mission = mission
+        self.scene = scene
+        self.doors = doors
+        """Mission door name → [(scene leaf name, open angle)]."""
+        self.bipeds = bipeds
+        self.quads = quads
+
+
+def mission_geometry(mission: Mission) -> tuple[SceneGeometry, dict[str, list[tuple[str, float]]]]:
+    """The scene geometry of ``mission`` and its doors' leaves (see the module docstring)."""
+    grid, size = _grid(mission)
+    heights = ground_heights(mission)
+    top = max(heights.values(), default=0.0) + WALL_HEIGHT
+    walls: list[Box] = []
+    for k, rect in enumerate(merge_cells(grid.cells("wall"))):
+        cx, cy, sx, sy = _rect(grid, size, rect)
+        walls.append(Box(f"w{k}", (cx, cy, top / 2), (sx, sy, top)))
+    stairs: list[Stair] = []
+    by_height: dict[float, list[Cell]] = {}
+    for cell, h in heights.items():
+        if h > 1e-9:
+            by_height.setdefault(round(h, 9), []).append(cell)
+    for h, cells in sorted(by_height.items()):
+        for rect in merge_cells(cells):
+            cx, cy, sx, sy = _rect(grid, size, rect)
+            kind = "stairs" if grid.kind((rect[0], rect[1])) == "stairs" else "floor"
+            name = f"{kind}{len(stairs)}"
+            stairs.append(Stair(name, (cx, cy), (sx, sy), h))
+    doors: list[Door] = []
+    leaves: dict[str, list[tuple[str, float]]] = {}
+    for name, cell in sorted(door_cells(mission).items()):
+        for leaf, angle in _door_leaves(mission, name, cell, size, top - heights.get(cell, 0.0)):
+            doors.append(leaf)
+            leaves.setdefault(name, []).append((leaf.name, angle))
+    obstacles = [
+        MovingObstacle(o.name, cell_center(mission, o.start)[:2], OBSTACLE_RADIUS, OBSTACLE_HEIGHT)
+        for o in mission.obstacles
+    ]
+    agents: list[Agent] = []
+    for a in mission.agents:
+        x, y, z = cell_center(mission, a.start)
+        yaw = HEADINGS.get(a.heading, 0.0)
+        if a.kind == "biped":
+            agents.append(Agent(a.name, cassie.cassie_tree(), q=standing_at(x, y, z, yaw)))
+        elif a.kind == "quadcopter":
+            pose = transform(yaw_matrix(yaw), (x, y, z + QUAD_ALTITUDE))
+            agents.append(Agent(a.name, quadrotor.quadrotor_tree(), pose=pose))
+    geometry = SceneGeometry(
+        floor_size=(grid.cols * size + 2.0, grid.rows * size + 2.0),
+        floor_center=(grid.cols * size / 2, grid.rows * size / 2),
+        walls=walls,
+        stairs=stairs,
+        doors=doors,
+        obstacles=obstacles,
+        agents=agents,
+    )
+    return geometry, leaves
+
+
+def build_mission_scene(mission: Mission) -> MissionScene:
+    """Build and compile ``mission``'s scene."""
+    geometry, leaves = mission_geometry(mission)
+    scene = build_scene(geometry)
+    return MissionScene(
+        mission,
+        scene,
+        leaves,
+        [a.name for a in mission.agents if a.kind == "biped"],
+        [a.name for a in mission.agents if a.kind == "quadcopter"],
+    )
