@@ -205,13 +205,16 @@ class Checker:
             self.bag.error(f"the fine grid needs a positive size, not {decl.fine[0]} x "
                            f"{decl.fine[1]}", decl.fine[2])
         legend = dict(DEFAULT_LEGEND)
+        levels: dict[str, float] = {}
         for entry in decl.legend:
             if entry.kind.text not in KINDS:
                 self.bag.error(f"unknown cell kind '{entry.kind.text}'", entry.kind.span,
                                hint="valid kinds: " + ", ".join(KINDS))
                 continue
             for arg in entry.args:
-                self.quantity(arg, "length", "a stairs height")
+                value = self.quantity(arg, "length", "a stairs height")
+                if value is not None:  # height of the floor, or rise of a stairs tread
+                    levels[entry.char] = value
             legend[entry.char] = entry.kind.text
         if decl.map_text is None or decl.map_span is None:
             self.bag.error(f"world '{decl.name.text}' has no map", decl.span,
@@ -255,8 +258,11 @@ class Checker:
             kinds.append(tuple(row_kinds))
         if not ok:
             return None
+        fine = (decl.fine[0], decl.fine[1]) if decl.fine is not None else None
         return Grid(decl.name.text, cols, len(rows), tuple(kinds), tuple(t for t, _ in rows),
-                    tuple(s for _, s in rows), cell_size)
+                    tuple(s for _, s in rows), cell_size,
+                    tuple(tuple(levels.get(ch, 0.0) for ch in text)
+                          for text, _ in rows), fine)
 
     # -- the mission ------------------------------------------------------------------------
     def check(self) -> Mission:

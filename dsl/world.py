@@ -36,6 +36,34 @@ class Grid:
     """The source span of every map row."""
     cell_size: float | None = None
     """Coarse cell edge in metres, when given."""
+    levels: tuple[tuple[float, ...], ...] | None = None
+    """levels[row][col]: the legend's length for the cell's character, 0 when it has none: the
+    floor height of a room cell (``'u': free(height 0.8 m)``) or the rise of one tread of a
+    stairs cell (``'s': stairs(up 0.2 m)``)."""
+    fine: tuple[int, int] | None = None
+    """The fine grid of one coarse cell (``fine C x R``), for the action planner (§3.2)."""
+
+    def level(self, cell: Cell) -> float:
+        return self.levels[cell[1]][cell[0]] if self.levels is not None else 0.0
+
+    def ground(self, cell: Cell) -> float:
+        """Ground height (m) at the centre of ``cell``: a room cell's floor height; on a run of
+        stairs cells (east–west) the height rises linearly from the floor west of the run to the
+        floor east of it (thesis ch. 3 world: two rooms at different heights joined by stairs).
+        """
+        if self.kind(cell) != "stairs":
+            return self.level(cell)
+        col, row = cell
+        west = col
+        while west >= 0 and self.kinds[row][west] == "stairs":
+            west -= 1
+        east = col
+        while east < self.cols and self.kinds[row][east] == "stairs":
+            east += 1
+        lo = self.level((west, row)) if west >= 0 else 0.0
+        hi = self.level((east, row)) if east < self.cols else lo
+        run = east - west - 1
+        return lo + (hi - lo) * (col - west - 0.5) / run
 
     def index(self, cell: Cell) -> int:
         return cell[1] * self.cols + cell[0]
