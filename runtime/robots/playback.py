@@ -10,12 +10,35 @@ robot). Collisions are reported, not raised: the caller decides whether they are
 
 from __future__ import annotations
 
+import math
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
 
+import mujoco
+import numpy as np
 from stride.dsl.check import Mission
+from stride.dsl.diagnostics import Diagnostic, StrideError
+from stride.runtime.robots import cassie, mission_scene
+from stride.runtime.robots.ik import IkResult, IkTargets, flat_pose
+from stride.runtime.robots.mission_scene import MissionScene
+from stride.runtime.robots.render import (
+    Camera,
+    OffscreenRenderer,
+    mp4_available,
+    save_png,
+    write_video,
+)
+from stride.runtime.robots.transforms import Matrix, quat_wxyz, yaw_matrix
+
+IK_ITERATIONS = 20
+"""Inverse-kinematics iterations per frame (warm-started, a few suffice)."""
+PLANTED = 1e-3
+"""A foot that moved less than this (m) since the last frame is planted and keeps its yaw."""
+DOOR_SECONDS = 1.0
+"""A resolved door takes this long to swing open."""
 
 
 @dataclass(frozen=True)
@@ -61,6 +84,90 @@ class PlaybackReport:
     ik_residual_max: float = 0.0
     """Worst IK residual over all frames (metres: CoM, feet, loop closures)."""
     video_path: Path | None = None
+    ik_residuals: tuple[float, ...] = ()
+    """Each frame's IK residual (empty when the mission has no biped)."""
+
+
+class _Poser:
+    """Poses Cassie frame by frame by inverse kinematics, warm-started from the last frame.
+
+    A planted foot keeps the yaw it landed with (so the stance foot does not twist while the
+    heading turns); a foot that moved takes the frame's heading."""
+
+    def __init__(self) -> None:
+        self.robot = mission_scene.cassie_robot()
+        self.ik = cassie.cassie_ik(self.robot, max_iterations=IK_ITERATIONS)
+        self.sole = {side: cassie.sole_frame(side) for side in cassie.SIDES}
+        self.q: Matrix | None = None
+        self.last_feet: dict[str, tuple[tuple[float, float, float], float]] = {}
+
+    def targets(self, frame: SceneFrame) -> IkTargets:
+        feet = {}
+        for side, pos in frame.feet.items():
+            yaw = frame.heading
+            last = self.last_feet.get(side)
+            if last is not None and math.dist(last[0], pos) < PLANTED:
+                yaw = last[1]
+            self.last_feet[side] = (pos, yaw)
+            feet[self.sole[side]] = flat_pose(pos, yaw)
+        return IkTargets(
+            feet=feet, com=np.array(frame.com), root_rotation=yaw_matrix(frame.heading)
+        )
+
+    def pose(self, frame: SceneFrame, ground: float) -> IkResult:
+        if self.q is None:
+            q0 = mission_scene.standing_at(frame.com[0], frame.com[1], ground, frame.heading)
+            self.ik.posture = q0.copy()
+        else:
+            q0 = self.q
+        result = self.ik.solve(self.targets(frame), q0)
+        self.q = result.q
+        return result
+
+
+def _check_frames(frames: Sequence[SceneFrame], obstacles: set[str], doors: set[str]) -> None:
+    problems = []
+    last = -math.inf
+    for i, f in enumerate(frames):
+        if f.stance not in ("left", "right"):
+            problems.append(f"frame {i}: stance is {f.stance!r}, not 'left' or 'right'")
+        if set(f.feet) - {"left", "right"}:
+            problems.append(f"frame {i}: feet are named {sorted(f.feet)}; use 'left', 'right'")
+        unknown = set(f.obstacles) - obstacles
+        if unknown:
+            problems.append(f"frame {i}: the mission has no obstacle {sorted(unknown)} "
+                            f"(obstacles: {sorted(obstacles) or 'none'})")
+        unknown = set(f.doors_open) - doors
+        if unknown:
+            problems.append(f"frame {i}: the mission has no door {sorted(unknown)} "
+                            f"(doors: {sorted(doors) or 'none'})")
+        values = [f.t, *f.com, f.heading, *(c for p in f.feet.values() for c in p)]
+        if f.quad is not None:
+            values += list(f.quad)
+        if not all(math.isfinite(v) for v in values):
+            problems.append(f"frame {i}: a time, position or heading is not finite")
+        if f.t < last:
+            problems.append(f"frame {i}: time {f.t:g} s is before the previous frame's {last:g} s")
+        last = f.t
+        if len(problems) >= 5:
+            break
+    if problems:
+        raise StrideError([
+            Diagnostic.error(p, hint="scene frames come from the plan; see "
+                             "stride.runtime.robots.playback.SceneFrame") for p in problems
+        ])
+
+
+def follow_camera(frame: SceneFrame, previous: Camera | None = None,
+                  distance: float = 5.0) -> Camera:
+    """A camera looking at Cassie (and the quadrotor, if any) from behind and to the side,
+    its target smoothed from ``previous``."""
+    look = np.array(frame.com, dtype=float)
+    if frame.quad is not None:
+        look = 0.5 * (look + np.array(frame.quad))
+    if previous is not None:
+        look = 0.8 * np.array(previous.lookat) + 0.2 * look
+    return Camera(tuple(float(v) for v in look), distance, 135.0, -30.0)  # type: ignore[arg-type]
 
 
 def play(
@@ -71,6 +178,106 @@ def play(
     video: bool = True,
     fps: float = 30.0,
     progress: Callable[[int, int], None] | None = None,
+    width: int = 480,
+    height: int = 360,
+    camera: Callable[[SceneFrame, Camera | None], Camera] | None = None,
+    scene: MissionScene | None = None,
+    shadows: bool = False,
 ) -> PlaybackReport:
-    """Play ``frames`` in ``mission``'s scene (see the module docstring)."""
-    raise NotImplementedError("playback is being written (issue #10)")
+    """Play ``frames`` in ``mission``'s scene (see the module docstring).
+
+    With ``render_dir``, every frame is rendered (``width`` × ``height``, the ``camera``
+    function of the frame and the previous camera, default :func:`follow_camera`) to
+    ``render_dir/frame_00000.png``…, and with ``video`` also to ``render_dir/playback.mp4``
+    (``.gif`` where ffmpeg is missing) at ``fps`` frames per second; without ``shadows`` (and
+    without multisampling) a software-GL frame renders about ten times faster. ``scene`` reuses
+    a built :class:`~stride.runtime.robots.mission_scene.MissionScene`. Raises
+    :class:`~stride.dsl.diagnostics.StrideError` for malformed frames and
+    :class:`~stride.runtime.robots.render.RenderError` when rendering is impossible."""
+    ms = scene or mission_scene.build_mission_scene(mission)
+    _check_frames(frames, {o.name for o in mission.obstacles}, set(ms.doors))
+    model, sc = ms.scene.model, ms.scene
+    data = sc.make_data()
+    poser = _Poser() if ms.bipeds else None
+    heights = mission_scene.ground_heights(mission)
+    grid = mission.grid
+    assert grid is not None and grid.cell_size is not None
+    size = float(grid.cell_size)
+
+    def ground(x: float, y: float) -> float:
+        cell = (int(math.floor(x / size)), grid.rows - 1 - int(math.floor(y / size)))
+        return heights.get(cell, 0.0)
+
+    renderer = None
+    out_dir = None
+    saved = (model.light_castshadow.copy(), int(model.vis.quality.offsamples))
+    if render_dir is not None:
+        out_dir = Path(render_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        if not shadows:
+            model.light_castshadow[:] = 0
+            model.vis.quality.offsamples = 0
+        try:
+            renderer = OffscreenRenderer(model, width, height)
+        except BaseException:
+            model.light_castshadow[:], model.vis.quality.offsamples = saved
+            raise
+    images = []
+    cam: Camera | None = None
+    collisions: list[Collision] = []
+    residuals: list[float] = []
+    opened: dict[str, float] = {}
+    quad_yaw = 0.0
+    last_quad: tuple[float, float, float] | None = None
+    started = time.perf_counter()
+    try:
+        for i, frame in enumerate(frames):
+            if poser is not None:
+                result = poser.pose(frame, ground(frame.com[0], frame.com[1]))
+                residuals.append(max(result.com_error, result.foot_position_error,
+                                     result.loop_error))
+                sc.set_agent(data, ms.bipeds[0], result.q)
+            if ms.quads and frame.quad is not None:
+                if last_quad is not None and math.dist(last_quad[:2], frame.quad[:2]) > 1e-4:
+                    quad_yaw = math.atan2(frame.quad[1] - last_quad[1],
+                                          frame.quad[0] - last_quad[0])
+                last_quad = frame.quad
+                w, x, y, z = quat_wxyz(yaw_matrix(quad_yaw))
+                sc.set_agent(data, ms.quads[0], np.array([*frame.quad, x, y, z, w]))
+            for name, (ox, oy) in frame.obstacles.items():
+                sc.set_obstacle(data, name, ox, oy)
+            for name, leaves in ms.doors.items():
+                if name in frame.doors_open:
+                    opened.setdefault(name, frame.t)
+                share = min(1.0, (frame.t - opened[name]) / DOOR_SECONDS) if name in opened else 0.0
+                for leaf, angle in leaves:
+                    sc.set_door(data, leaf, share * angle)
+            mujoco.mj_forward(model, data)
+            collisions += [Collision(i, c.geom, c.other, c.depth) for c in sc.collisions(data)]
+            if renderer is not None and out_dir is not None:
+                cam = (camera or follow_camera)(frame, cam)
+                image = renderer.render(data, cam)
+                save_png(out_dir / f"frame_{i:05d}.png", image)
+                if video:
+                    images.append(image)
+            if progress is not None:
+                progress(i + 1, len(frames))
+    finally:
+        if renderer is not None:
+            renderer.close()
+            model.light_castshadow[:], model.vis.quality.offsamples = saved
+    seconds = time.perf_counter() - started
+    video_path = None
+    if out_dir is not None and video and images:
+        suffix = ".mp4" if mp4_available() else ".gif"
+        video_path = write_video(out_dir / f"playback{suffix}", images, fps)
+    span = (frames[-1].t - frames[0].t) if frames else 0.0
+    return PlaybackReport(
+        frames=len(frames),
+        seconds=seconds,
+        realtime_factor=span / seconds if seconds > 0 else math.inf,
+        collisions=collisions,
+        ik_residual_max=max(residuals, default=0.0),
+        video_path=video_path,
+        ik_residuals=tuple(residuals),
+    )

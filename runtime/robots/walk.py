@@ -1,0 +1,213 @@
+"""A walk planned by the phase-space planner, as scene frames (Cassie's CoM, feet, heading).
+
+:func:`walk_frames` chains Algorithm 1 (:func:`~stride.runtime.locomotion.keyframes.
+decide_next_apex_velocity`) over steps ``(d, Δθ)`` as :func:`~stride.runtime.locomotion.
+plots.plan_walk` does, but keeps time and places every step in the world: step ``k`` is planned
+in its own frame (x along the new heading ``θ_k + Δθ_k``, origin at the current apex, thesis
+Figure 2.2), and the closed-form PIPM states (:func:`~stride.runtime.locomotion.pipm.state_at`)
+are sampled at ``fps`` and rotated into the world.
+
+The PIPM's feet are points and its contact switch instantaneous; for a robot the swing foot
+lifts at one switch and lands, at the next foot placement, at the next, on a half-sine of
+:data:`SWING_LIFT`. The CoM runs :data:`COM_HEIGHT` above the ground of the stance foot (Cassie's
+CoM when standing; the PIPM's ``h_apex`` of 0.985 m is the template's apex height, which
+Cassie's legs cannot reach with the feet a step apart), blended linearly from one apex to the
+next on a step up or down (the CoM surface of §2.1.1). The heading turns smoothly from the old
+to the new heading over each step's first half.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from stride.runtime.locomotion.keyframes import (
+    TABLE_3_2,
+    KeyframeParams,
+    decide_next_apex_velocity,
+)
+from stride.runtime.locomotion.pipm import state_at
+from stride.runtime.robots.playback import SceneFrame
+
+COM_HEIGHT = 0.861
+"""Cassie's CoM above the ground when standing with the pelvis at 0.985 m (measured from
+:func:`stride.runtime.robots.cassie.standing_pose`)."""
+SWING_LIFT = 0.07
+"""Peak height of a swing foot above the higher of its two footholds (m)."""
+
+Ground = Callable[[float, float], float]
+Obstacles = Callable[[float], dict[str, tuple[float, float]]]
+
+
+@dataclass(frozen=True)
+class _Step:
+    t0: float  # time of apex c
+    t1: float  # apex c → switch
+    t2: float  # switch → apex n
+    origin: np.ndarray  # apex c (world x, y)
+    theta_old: float
+    theta: float  # this step's frame heading
+    x_foot_c: float
+    y_foot_c: float
+    v_x: float
+    v_y: float
+    x_switch: float
+    y_switch: float
+    v_switch: float
+    v_y_switch: float
+    d: float
+    y_foot_n: float
+    stance_c: str
+
+
+def _rot(theta: float) -> np.ndarray:
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+def _plan(
+    steps: Sequence[tuple[float, float]],
+    start: tuple[float, float],
+    heading: float,
+    v_apex: float,
+    delta_y1: float,
+    delta_y2: float,
+    params: KeyframeParams,
+) -> list[_Step]:
+    out = []
+    origin, theta, t0 = np.array(start, dtype=float), heading, 0.0
+    stance = "right" if delta_y2 > 0 else "left"  # Δy2 = y_apex − y_foot
+    for d, dth in steps:
+        dec = decide_next_apex_velocity(d, v_apex, delta_y1, delta_y2, params, dth)
+        sag, lat = dec.sagittal, dec.lateral
+        step = _Step(
+            t0=t0,
+            t1=float(np.asarray(sag.t_fhws).ravel()[0]),
+            t2=float(np.asarray(sag.t_shws).ravel()[0]),
+            origin=origin.copy(),
+            theta_old=theta,
+            theta=theta + dth,
+            x_foot_c=float(np.asarray(sag.x_foot_c)),
+            y_foot_c=float(np.asarray(lat.y_foot_c)),
+            v_x=v_apex * math.cos(dth),
+            v_y=-v_apex * math.sin(dth),
+            x_switch=float(np.asarray(sag.x_switch).ravel()[0]),
+            y_switch=float(np.asarray(lat.y_switch).ravel()[0]),
+            v_switch=float(np.asarray(sag.v_switch).ravel()[0]),
+            v_y_switch=float(np.asarray(lat.v_y_switch).ravel()[0]),
+            d=float(d),
+            y_foot_n=float(np.asarray(lat.y_foot_n).ravel()[0]),
+            stance_c=stance,
+        )
+        out.append(step)
+        y_apex_n = float(state_at(step.y_switch, step.v_y_switch, step.y_foot_n,
+                                  params.omega, step.t2)[0])
+        origin = origin + _rot(step.theta) @ np.array([step.d, y_apex_n])
+        theta, t0 = step.theta, t0 + step.t1 + step.t2
+        stance = "left" if stance == "right" else "right"
+        v_apex, delta_y1, delta_y2 = dec.v_apex_opt, dec.delta_y1_n, dec.delta_y2_n
+    return out
+
+
+def _smooth(s: float) -> float:
+    s = min(max(s, 0.0), 1.0)
+    return 0.5 - 0.5 * math.cos(math.pi * s)
+
+
+def walk_frames(
+    steps: Sequence[tuple[float, float]],
+    *,
+    start: tuple[float, float] = (0.0, 0.0),
+    heading: float = 0.0,
+    v_apex: float = 0.45,
+    delta_y1: float = 0.10,
+    delta_y2: float = 0.14,
+    fps: float = 30.0,
+    ground: Ground | None = None,
+    obstacles: Obstacles | None = None,
+    params: KeyframeParams = TABLE_3_2,
+) -> list[SceneFrame]:
+    """Scene frames of the walk ``steps`` = [(d, Δθ), …] from the apex at ``start`` (world
+    x, y) heading ``heading``, sampled at ``fps`` (see the module docstring). ``ground(x, y)``
+    gives the ground height (default flat at 0); ``obstacles(t)`` the obstacles' positions.
+    Raises :class:`~stride.runtime.locomotion.keyframes.UnsafeKeyframeError` for an unsafe
+    step, as the planner does."""
+    if fps <= 0:
+        raise ValueError(f"fps must be positive, got {fps}")
+    plan = _plan(steps, start, heading, v_apex, delta_y1, delta_y2, params)
+    if not plan:
+        return []
+    floor = ground or (lambda x, y: 0.0)
+    w = params.omega
+
+    def world(step: _Step, x: float, y: float) -> np.ndarray:
+        return np.asarray(step.origin + _rot(step.theta) @ np.array([x, y]), dtype=float)
+
+    # footholds: the stance foot of each step, then the last step's next foot
+    holds = [world(s, s.x_foot_c, s.y_foot_c) for s in plan]
+    holds.append(world(plan[-1], plan[-1].d, plan[-1].y_foot_n))
+    first = plan[0]
+    side = np.array([-math.sin(first.theta_old), math.cos(first.theta_old)])
+    com0 = first.origin
+    # the foot before the first: the stance foot mirrored across the CoM's line of travel
+    before = holds[0] + 2 * side * float(side @ (com0 - holds[0]))
+    holds.insert(0, before)  # holds[k] is the foot that lands at switch k-1 (k ≥ 1)
+    switch_times = [s.t0 + s.t1 for s in plan]
+    end = plan[-1].t0 + plan[-1].t1 + plan[-1].t2
+    n = int(math.floor(end * fps + 1e-9)) + 1
+    frames = []
+    k = 0
+    for i in range(n):
+        t = i / fps
+        while k + 1 < len(plan) and t >= plan[k + 1].t0:
+            k += 1
+        s = plan[k]
+        tau = t - s.t0
+        if tau <= s.t1:
+            x, _ = state_at(0.0, s.v_x, s.x_foot_c, w, tau)
+            y, _ = state_at(0.0, s.v_y, s.y_foot_c, w, tau)
+            stance_idx, swing_from, swing_to = k + 1, k, k + 2
+            t_lift = switch_times[k - 1] if k else 0.0
+            t_land = switch_times[k]
+            stance = s.stance_c
+        else:
+            x, _ = state_at(s.x_switch, s.v_switch, s.d, w, tau - s.t1)
+            y, _ = state_at(s.y_switch, s.v_y_switch, s.y_foot_n, w, tau - s.t1)
+            stance_idx, swing_from, swing_to = k + 2, k + 1, k + 3
+            t_lift = switch_times[k]
+            t_land = switch_times[k + 1] if k + 1 < len(plan) else math.inf
+            stance = "left" if s.stance_c == "right" else "right"
+        com_xy = world(s, float(x), float(y))
+        stance_xy = holds[stance_idx]
+        if swing_to < len(holds) and math.isfinite(t_land):
+            a, b = holds[swing_from], holds[swing_to]
+            frac = (t - t_lift) / (t_land - t_lift)
+            xy = a + (b - a) * _smooth(frac)
+            za, zb = floor(*a), floor(*b)
+            lift = SWING_LIFT * math.sin(math.pi * min(max(frac, 0.0), 1.0))
+            z = za + (zb - za) * _smooth(frac) + lift
+            swing = (float(xy[0]), float(xy[1]), z)
+        else:  # after the last switch the trailing foot stays where it is
+            a = holds[swing_from]
+            swing = (float(a[0]), float(a[1]), floor(*a))
+        stance_pos = (float(stance_xy[0]), float(stance_xy[1]), floor(*stance_xy))
+        # the CoM rides COM_HEIGHT above the ground, blended from foothold c to foothold n
+        z_c = floor(*holds[k + 1]) + COM_HEIGHT
+        z_n = floor(*holds[k + 2]) + COM_HEIGHT
+        blend = min(max(float(x) / s.d, 0.0), 1.0) if s.d > 0 else 1.0
+        com = (float(com_xy[0]), float(com_xy[1]), z_c + (z_n - z_c) * blend)
+        yaw = s.theta_old + (s.theta - s.theta_old) * _smooth(tau / s.t1 if s.t1 > 0 else 1.0)
+        other = "left" if stance == "right" else "right"
+        frames.append(
+            SceneFrame(
+                t=t,
+                com=com,
+                heading=yaw,
+                stance=stance,
+                feet={stance: stance_pos, other: swing},
+                obstacles=dict(obstacles(t)) if obstacles else {},
+            )
+        )
+    return frames
