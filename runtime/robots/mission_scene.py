@@ -1,40 +1,30 @@
 """The MuJoCo scene of a mission: floor, walls, stairs, doors, moving obstacles and agents.
 
 World frame (metres): x east = (col + 0.5)·cell, y north = (rows − row − 0.5)·cell (row 0 is
-the map's top, northern row), z up = the cell's ground height (:func:`cell_center`).
-
-Ground heights come from the legend's stairs: a ``stairs(up h)`` cell's tread is ``h`` above
-its western neighbour (``down h``: below), a cell east of a stairs cell is level with its tread
-and neighbours to the north and south are level with each other (stairs are climbed east or
-west, thesis §3.6). Each connected part of the map is then shifted so its lowest cell is at 0.
-A map whose stairs disagree (two routes giving one cell two heights) is reported at the world.
-
-The checked :class:`~stride.dsl.check.Mission` keeps legend kinds but not the stairs'
-heights, so they are read back from the world block's source text (the registered text of
-``parse_mission``, or the file); a stairs kind written without a height rises
-:data:`DEFAULT_RISE`.
+the map's top, northern row), z up = the cell's ground height (:func:`cell_center`), which is
+the world's :meth:`~stride.dsl.world.Grid.ground`: a room cell's floor height from the legend
+(``'u': free(height 0.8 m)``), and on a run of stairs cells a height rising from the floor west
+of the run to the floor east of it.
 
 Geometry: wall cells become boxes, runs of cells merged into rectangles that cover exactly the
-wall cells; cells above the ground become raised blocks (also merged, by height); each door cell
-(legend kind ``door``, or a resolvable resolved by ``push``) gets a double door whose two leaves
-close across the passage and, open, fold flat against the cell's side walls; obstacles are
-mobile-robot-sized mocap cylinders; a biped is Cassie standing at its start, a quadcopter the
-hector quadrotor hovering :data:`QUAD_ALTITUDE` above its start. Wheeled and ground agents and
-``uncertain`` cells have no geometry here.
+wall cells; raised floors become blocks (merged by height); a run of stairs climbs in treads of
+the legend's rise (``'s': stairs(up 0.2 m)``, :data:`DEFAULT_RISE` without one), each tread a
+block; each door cell (legend kind ``door``, or a resolvable resolved by ``push``) gets a double
+door whose two leaves close across the passage and, open, fold flat against the cell's sides;
+obstacles are mobile-robot-sized mocap cylinders; a biped is Cassie standing at its start, a
+quadcopter the hector quadrotor hovering :data:`QUAD_ALTITUDE` above its start. Wheeled and
+ground agents and ``uncertain`` cells have no geometry here.
 """
 
 from __future__ import annotations
 
 import math
-import re
-from collections import deque
 from collections.abc import Iterable
 from functools import lru_cache
 
 import numpy as np
 from stride.dsl.check import Mission
-from stride.dsl.diagnostics import SOURCES, Diagnostic, Span, StrideError
-from stride.dsl.units import UNITS
+from stride.dsl.diagnostics import Diagnostic, StrideError
 from stride.dsl.world import Cell, Grid
 from stride.runtime.robots import cassie, quadrotor
 from stride.runtime.robots.pinocchio_model import PinocchioRobot, build_pinocchio
@@ -62,11 +52,6 @@ OBSTACLE_HEIGHT = 0.45
 DOOR_THICKNESS = 0.06
 HEADINGS = {"east": 0.0, "north": math.pi / 2, "west": math.pi, "south": -math.pi / 2}
 
-_STAIRS_ENTRY = re.compile(
-    r"'(.)'\s*:\s*stairs\s*(?:\(\s*(up|down|height)?\s*([-+]?\d+(?:\.\d*)?|\.\d+)\s*(\w+)?\s*\))?"
-)
-
-
 def _grid(mission: Mission) -> tuple[Grid, float]:
     grid = mission.grid
     where = mission.world_span or mission.span
@@ -89,93 +74,78 @@ def _grid(mission: Mission) -> tuple[Grid, float]:
     return grid, float(grid.cell_size)
 
 
-def _world_text(file: str, span: Span | None) -> str | None:
-    if span is None:
-        return None
-    lines = [SOURCES.line(file, n) for n in range(span.line, span.end_line + 1)]
-    if any(line is None for line in lines):
-        return None
-    return "\n".join(line for line in lines if line is not None)
-
-
-def stair_rises(mission: Mission) -> dict[str, float]:
-    """Map character → rise (metres, negative for ``down``) of each stairs legend entry."""
-    grid, _ = _grid(mission)
-    chars = {
-        grid.chars[r][c] for r in range(grid.rows) for c in range(grid.cols)
-        if grid.kinds[r][c] == "stairs"
-    }
-    if not chars:
-        return {}
-    text = _world_text(mission.file, mission.world_span)
-    rises = {ch: DEFAULT_RISE for ch in chars}
-    if text is None:
-        raise StrideError(
-            Diagnostic.error(
-                "the stairs' heights are in the world block's source, which is not available",
-                mission.world_span,
-                hint="check the mission with parse_mission(text, path) in this process, or "
-                "keep the file where it was checked",
-            )
-        )
-    for match in _STAIRS_ENTRY.finditer(text):
-        ch, word, value, unit = match.groups()
-        if ch not in chars or value is None:
-            continue
-        factor = UNITS.get(unit or "", ("length", float("nan")))[1]
-        rises[ch] = float(value) * factor * (-1.0 if word == "down" else 1.0)
-    return rises
-
-
 def ground_heights(mission: Mission) -> dict[Cell, float]:
-    """Ground height (metres) of every cell that is not a wall (see the module docstring)."""
+    """Ground height (metres) of every cell that is not a wall (:meth:`Grid.ground`)."""
     grid, _ = _grid(mission)
-    rises = stair_rises(mission)
-    return dict(_heights(grid, tuple(sorted(rises.items())), mission.world_span))
+    return {cell: grid.ground(cell) for cell in grid.cells() if grid.kind(cell) != "wall"}
+
+
+def _stair_runs(grid: Grid) -> list[tuple[int, int, int, float, float, float]]:
+    """Each row's east–west runs of stairs cells: (row, first col, last col, floor west,
+    floor east, tread rise)."""
+    runs = []
+    for row in range(grid.rows):
+        col = 0
+        while col < grid.cols:
+            if grid.kinds[row][col] != "stairs":
+                col += 1
+                continue
+            first = col
+            while col < grid.cols and grid.kinds[row][col] == "stairs":
+                col += 1
+            last = col - 1
+            lo = grid.level((first - 1, row)) if first > 0 else 0.0
+            hi = grid.level((col, row)) if col < grid.cols else lo
+            rise = max(grid.level((c, row)) for c in range(first, last + 1)) or DEFAULT_RISE
+            runs.append((row, first, last, lo, hi, rise))
+    return runs
 
 
 @lru_cache(maxsize=32)
-def _heights(
-    grid: Grid, rises: tuple[tuple[str, float], ...], span: Span | None
-) -> tuple[tuple[Cell, float], ...]:
-    rise = dict(rises)
+def _support(grid: Grid, size: float) -> tuple[Stair, ...]:
+    """The blocks the robots stand on: raised floors and stairs treads."""
+    blocks: list[Stair] = []
+    by_height: dict[float, list[Cell]] = {}
+    for cell in grid.cells():
+        if grid.kind(cell) not in ("wall", "stairs") and grid.level(cell) > 1e-9:
+            by_height.setdefault(grid.level(cell), []).append(cell)
+    for h, cells in sorted(by_height.items()):
+        for rect in merge_cells(cells):
+            cx, cy, sx, sy = _rect(grid, size, rect)
+            blocks.append(Stair(f"floor{len(blocks)}", (cx, cy), (sx, sy), h))
+    runs = _stair_runs(grid)
+    merged: list[tuple[int, int, int, int, float, float, float]] = []
+    for row, first, last, lo, hi, rise in runs:  # stack equal runs of consecutive rows
+        prev = merged[-1] if merged else None
+        same = prev is not None and prev[2:] == (first, last, lo, hi, rise)
+        if prev is not None and same and prev[1] == row - 1:
+            merged[-1] = (prev[0], row, first, last, lo, hi, rise)
+        else:
+            merged.append((row, row, first, last, lo, hi, rise))
+    for r0, r1, first, last, lo, hi, rise in merged:
+        treads = max(1, round(abs(hi - lo) / rise))
+        x0, length = first * size, (last - first + 1) * size
+        y0, y1 = (grid.rows - r1 - 1) * size, (grid.rows - r0) * size
+        for k in range(treads):
+            h = lo + (hi - lo) * (k + 0.5) / treads
+            if h <= 1e-9:
+                continue
+            cx = x0 + length * (k + 0.5) / treads
+            blocks.append(Stair(f"stairs{len(blocks)}", (cx, (y0 + y1) / 2),
+                                (length / treads, y1 - y0), h))
+    return tuple(blocks)
 
-    def up(cell: Cell) -> float:  # the cell's tread above its western neighbour
-        return rise.get(grid.chars[cell[1]][cell[0]], 0.0) if grid.kind(cell) == "stairs" else 0.0
 
-    heights: dict[Cell, float] = {}
-    for seed in grid.cells():
-        if grid.kind(seed) == "wall" or seed in heights:
-            continue
-        part = {seed: 0.0}
-        queue = deque([seed])
-        while queue:
-            c, r = cell = queue.popleft()
-            h = part[cell]
-            for nb, dh in (
-                ((c + 1, r), up((c + 1, r)) if grid.contains((c + 1, r)) else 0.0),
-                ((c - 1, r), -up(cell)),
-                ((c, r + 1), 0.0),
-                ((c, r - 1), 0.0),
-            ):
-                if not grid.contains(nb) or grid.kind(nb) == "wall":
-                    continue
-                if nb not in part:
-                    part[nb] = h + dh
-                    queue.append(nb)
-                elif abs(part[nb] - (h + dh)) > 1e-9:
-                    raise StrideError(
-                        Diagnostic.error(
-                            f"the stairs give cell {grid.describe(nb)} two ground heights, "
-                            f"{part[nb]:g} m and {h + dh:g} m",
-                            span,
-                            hint="a stairs cell rises above its western neighbour; "
-                            + grid.excerpt(nb),
-                        )
-                    )
-        low = min(part.values())
-        heights.update({cell: h - low for cell, h in part.items()})
-    return tuple(sorted(heights.items()))
+def ground_at(mission: Mission, x: float, y: float) -> float:
+    """The height of the surface a foot at world ``(x, y)`` stands on: the top of the raised
+    floor or stairs tread there, else the floor (0)."""
+    grid, size = _grid(mission)
+    top = 0.0
+    for block in _support(grid, size):
+        if (abs(x - block.center[0]) <= block.size[0] / 2 + 1e-9
+                and abs(y - block.center[1]) <= block.size[1] / 2 + 1e-9):
+            top = max(top, block.height)
+    return top
 
 
 def cell_center(mission: Mission, cell: Cell) -> tuple[float, float, float]:
@@ -188,12 +158,8 @@ def cell_center(mission: Mission, cell: Cell) -> tuple[float, float, float]:
                 mission.world_span,
             )
         )
-    z = 0.0
-    if grid.kind(cell) != "wall":
-        z = dict(_heights(grid, tuple(sorted(stair_rises(mission).items())),
-                          mission.world_span))[cell]
     col, row = cell
-    return ((col + 0.5) * size, (grid.rows - row - 0.5) * size, z)
+    return ((col + 0.5) * size, (grid.rows - row - 0.5) * size, grid.ground(cell))
 
 
 def merge_cells(cells: Iterable[Cell]) -> list[tuple[int, int, int, int]]:
@@ -279,9 +245,10 @@ def cassie_robot() -> PinocchioRobot:
 
 
 def standing_at(x: float, y: float, z: float, yaw: float) -> Matrix:
-    """Cassie's standing configuration moved to stand at ``(x, y)`` on ground ``z``."""
-    robot, q = _cassie()
-    pelvis = np.array(q[:3]) + (x, y, z)
+    """Cassie's standing configuration turned to ``yaw`` with its CoM above ``(x, y)`` and its
+    soles on ground ``z``."""
+    robot, q = _cassie()  # the standing pose: CoM above the origin, heading east
+    pelvis = yaw_matrix(yaw) @ np.asarray(q[:3]) + (x, y, z)
     return robot.set_root(q, transform(yaw_matrix(yaw), pelvis))
 
 
@@ -307,21 +274,11 @@ def mission_geometry(mission: Mission) -> tuple[SceneGeometry, dict[str, list[tu
     for k, rect in enumerate(merge_cells(grid.cells("wall"))):
         cx, cy, sx, sy = _rect(grid, size, rect)
         walls.append(Box(f"w{k}", (cx, cy, top / 2), (sx, sy, top)))
-    stairs: list[Stair] = []
-    by_height: dict[float, list[Cell]] = {}
-    for cell, h in heights.items():
-        if h > 1e-9:
-            by_height.setdefault(round(h, 9), []).append(cell)
-    for h, cells in sorted(by_height.items()):
-        for rect in merge_cells(cells):
-            cx, cy, sx, sy = _rect(grid, size, rect)
-            kind = "stairs" if grid.kind((rect[0], rect[1])) == "stairs" else "floor"
-            name = f"{kind}{len(stairs)}"
-            stairs.append(Stair(name, (cx, cy), (sx, sy), h))
+    stairs = list(_support(grid, size))
     doors: list[Door] = []
     leaves: dict[str, list[tuple[str, float]]] = {}
     for name, cell in sorted(door_cells(mission).items()):
-        for leaf, angle in _door_leaves(mission, name, cell, size, top - heights.get(cell, 0.0)):
+        for leaf, angle in _door_leaves(mission, name, cell, size, top):
             doors.append(leaf)
             leaves.setdefault(name, []).append((leaf.name, angle))
     obstacles = [

@@ -199,15 +199,6 @@ def play(
     model, sc = ms.scene.model, ms.scene
     data = sc.make_data()
     poser = _Poser() if ms.bipeds else None
-    heights = mission_scene.ground_heights(mission)
-    grid = mission.grid
-    assert grid is not None and grid.cell_size is not None
-    size = float(grid.cell_size)
-
-    def ground(x: float, y: float) -> float:
-        cell = (int(math.floor(x / size)), grid.rows - 1 - int(math.floor(y / size)))
-        return heights.get(cell, 0.0)
-
     renderer = None
     out_dir = None
     saved = (model.light_castshadow.copy(), int(model.vis.quality.offsamples))
@@ -233,7 +224,7 @@ def play(
     try:
         for i, frame in enumerate(frames):
             if poser is not None:
-                result = poser.pose(frame, ground(frame.com[0], frame.com[1]))
+                result = poser.pose(frame, mission_scene.ground_at(mission, *frame.com[:2]))
                 residuals.append(max(result.com_error, result.foot_position_error,
                                      result.loop_error))
                 sc.set_agent(data, ms.bipeds[0], result.q)
