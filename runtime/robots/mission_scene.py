@@ -42,9 +42,9 @@ from stride.runtime.robots.transforms import Matrix, transform, yaw_matrix
 
 DEFAULT_RISE = 0.2
 """Rise of a ``stairs`` legend kind written without a height (metres)."""
-WALL_HEIGHT = 1.2
-"""Walls stand this far above the highest ground (low enough for a camera to see over)."""
-QUAD_ALTITUDE = 1.5
+WALL_HEIGHT = 2.0
+"""Walls stand this far above the highest ground (above Cassie and the quadrotor's flight)."""
+QUAD_ALTITUDE = 1.4
 """The quadrotor's height above the ground of its cell."""
 OBSTACLE_RADIUS = 0.3
 OBSTACLE_HEIGHT = 0.45

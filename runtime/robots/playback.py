@@ -167,7 +167,7 @@ def follow_camera(frame: SceneFrame, previous: Camera | None = None,
         look = 0.5 * (look + np.array(frame.quad))
     if previous is not None:
         look = 0.8 * np.array(previous.lookat) + 0.2 * look
-    return Camera(tuple(float(v) for v in look), distance, 135.0, -30.0)  # type: ignore[arg-type]
+    return Camera(tuple(float(v) for v in look), distance, 135.0, -45.0)  # type: ignore[arg-type]
 
 
 def play(
