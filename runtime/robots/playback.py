@@ -159,7 +159,7 @@ def _check_frames(frames: Sequence[SceneFrame], obstacles: set[str], doors: set[
 
 
 def follow_camera(frame: SceneFrame, previous: Camera | None = None,
-                  distance: float = 5.0) -> Camera:
+                  distance: float = 3.5) -> Camera:
     """A camera looking at Cassie (and the quadrotor, if any) from behind and to the side,
     its target smoothed from ``previous``."""
     look = np.array(frame.com, dtype=float)
@@ -167,7 +167,7 @@ def follow_camera(frame: SceneFrame, previous: Camera | None = None,
         look = 0.5 * (look + np.array(frame.quad))
     if previous is not None:
         look = 0.8 * np.array(previous.lookat) + 0.2 * look
-    return Camera(tuple(float(v) for v in look), distance, 135.0, -45.0)  # type: ignore[arg-type]
+    return Camera(tuple(float(v) for v in look), distance, 135.0, -35.0)  # type: ignore[arg-type]
 
 
 def play(
