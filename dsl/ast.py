@@ -135,6 +135,10 @@ class ResolvableDecl:
     span: Span
     blocks: tuple[Name, ...] = ()
     resolved_by: tuple[Name, CellRef, Span] | None = None
+    resolved_more: tuple[CellRef, ...] = ()
+    """Further cells of ``resolved by CAP at C1, C2, …`` (L_r, eq. 4.2)."""
+    actually: Name | None = None
+    """``actually wall|free``: what the obstacle turns out to be once resolved (§4.4)."""
 
 
 @dataclass(frozen=True)

@@ -104,6 +104,12 @@ class Resolvable:
     span: Span
     blocks: tuple[str, ...]
     resolved_by: tuple[str, Cell] | None
+    """c_r and the first cell of L_r, as written (None: the map's legend kind decides)."""
+    resolved_at: tuple[Cell, ...] = ()
+    """Every cell of L_r written after ``resolved by CAP at`` (eq. 4.2)."""
+    actually: str = "free"
+    """What resolving finds (§4.4): ``free`` (a door opened, a region found traversable) or
+    ``wall`` (a region found untraversable: it joins O for the agents it blocks)."""
 
 
 @dataclass
@@ -511,9 +517,16 @@ class Checker:
             at = self.cell(ref, m.places, "the resolving cell", allow_wall=True)
             if at is not None:
                 resolved = (cap.text, at)
+        cells = [] if resolved is None else [resolved[1]]
+        for ref in rd.resolved_more:
+            more = self.cell(ref, m.places, "the resolving cell")
+            if more is not None and more not in cells:
+                cells.append(more)
         if c is not None:
             m.resolvables.append(Resolvable(rd.name.text, c, rd.span,
-                                            tuple(b.text for b in rd.blocks), resolved))
+                                            tuple(b.text for b in rd.blocks), resolved,
+                                            tuple(cells),
+                                            rd.actually.text if rd.actually else "free"))
 
     def _games(self, m: Mission) -> None:
         for gd in self.ast.games:

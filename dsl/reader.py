@@ -457,13 +457,15 @@ class Reader:
         cur.done()
         blocks: list[ast.Name] = []
         resolved: tuple[ast.Name, ast.CellRef, Span] | None = None
+        more: list[ast.CellRef] = []
+        actually: ast.Name | None = None
         for node in self._block(stmt, "blocks and resolved-by lines"):
             if isinstance(node, Formula):
                 self._formula_not_allowed(node, "a resolvable obstacle")
                 continue
 
             def one(node: Statement = node) -> None:
-                nonlocal resolved
+                nonlocal resolved, actually
                 c = self._cursor(node)
                 self._no_block(node)
                 match node.keyword:
@@ -476,14 +478,19 @@ class Reader:
                         cap = c.word("a capability (push, sense)")
                         c.keyword("at", "from")
                         resolved = (cap, c.cell(), node.span)
+                        while c.optional_punct("COMMA"):
+                            more.append(c.cell())
+                    case "actually":
+                        actually = c.keyword("wall", "free")
                     case _:
-                        self._unknown(node, "a resolvable obstacle", ("blocks", "resolved by"))
+                        self._unknown(node, "a resolvable obstacle",
+                                      ("blocks", "resolved by", "actually"))
                         return
                 c.done()
 
             self._guard(one)
         self.mission.resolvables.append(ast.ResolvableDecl(name, cell, stmt.span, tuple(blocks),
-                                                           resolved))
+                                                           resolved, tuple(more), actually))
 
     # -- keyframes --------------------------------------------------------------------------
     _SCALARS = {"h_apex": "h_apex", "b_safety": "b_safety", "omega": "omega",

@@ -9,13 +9,14 @@ missions that need them get a diagnostic, never a wrong game.
 from __future__ import annotations
 
 from stride.compiler.abstractions.common import LoweringContext
+from stride.compiler.abstractions.multiagent import is_team_mission, lower_team
 from stride.compiler.abstractions.navigation import lower_navigation
 from stride.compiler.abstractions.raw import lower_game
 from stride.compiler.ir import Game
 from stride.dsl.check import Mission
 from stride.dsl.diagnostics import Diagnostic, Note, StrideError
 
-__all__ = ["lower", "lower_game", "lower_navigation"]
+__all__ = ["lower", "lower_game", "lower_navigation", "lower_team"]
 
 
 def lower(mission: Mission) -> Game:
@@ -26,6 +27,8 @@ def lower(mission: Mission) -> Game:
             "a mission with an agent cannot also hold a game block yet", mission.games[0].span,
             notes=[Note("the agent is here", mission.agents[0].span)],
             hint="put the raw game in a file of its own"))
+    if mission.agents and is_team_mission(mission):
+        return lower_team(mission, ctx)
     if mission.agents:
         return lower_navigation(mission, ctx)
     if len(mission.games) > 1:
