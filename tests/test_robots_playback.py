@@ -12,7 +12,7 @@ from PIL import Image
 from stride.dsl.check import Mission, parse_mission
 from stride.dsl.diagnostics import StrideError
 from stride.runtime.robots import mission_scene as ms
-from stride.runtime.robots import playback, render, walk
+from stride.runtime.robots import playback, render, videos, walk
 
 ROOT = Path(__file__).resolve().parent.parent
 CDC = ROOT / "examples" / "cdc_pickup.stride"
@@ -182,3 +182,29 @@ def test_playback_renders_frames_and_a_video(
     assert image.shape == (120, 160, 3) and image.std() > 5  # not a blank frame
     assert report.video_path is not None and report.video_path.stat().st_size > 1000
     assert report.video_path.suffix == (".mp4" if render.mp4_available() else ".gif")
+
+
+def test_the_demo_walk_stays_clear_of_the_walls(cdc: tuple[Mission, ms.MissionScene]) -> None:
+    m, built = cdc
+    assert m.grid is not None and m.grid.cell_size is not None
+    frames = videos.walk_on_map(m, fps=10.0)
+    wall_x = 12 * m.grid.cell_size  # the first wall east of the start
+    assert frames[-1].com[0] > _start(m)[0] + 2.0  # it walks several steps
+    assert max(max(f.com[0], *(p[0] for p in f.feet.values())) for f in frames) < wall_x - 0.5
+    report = playback.play(m, frames, scene=built)
+    assert report.collisions == [] and report.ik_residual_max < IK_BOUND
+
+
+@pytest.mark.skipif(not AVAILABLE, reason=f"no offscreen OpenGL: {REASON}")
+def test_a_colliding_run_gets_no_video(
+    cdc: tuple[Mission, ms.MissionScene], tmp_path: Path
+) -> None:
+    m, built = cdc
+    frame = _walk(m, steps=1)[0]
+    into = replace(frame, obstacles={"mover": frame.com[:2]})
+    with pytest.raises(StrideError, match="the run collides: in frame 0"):
+        videos.scene_video(m, [into], tmp_path / "crash.mp4", width=64, height=48, scene=built)
+    assert not list(tmp_path.iterdir())
+    video, report = videos.scene_video(m, [frame, replace(frame, t=0.1)], tmp_path / "ok.mp4",
+                                       width=64, height=48, scene=built)
+    assert video.exists() and video.stat().st_size > 0 and report.collisions == []

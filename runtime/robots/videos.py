@@ -19,6 +19,7 @@ from pathlib import Path
 from stride.dsl.check import Mission, parse_mission
 from stride.dsl.diagnostics import Diagnostic, StrideError
 from stride.runtime.robots import mission_scene
+from stride.runtime.robots.mission_scene import MissionScene
 from stride.runtime.robots.playback import PlaybackReport, SceneFrame, play
 from stride.runtime.robots.render import RenderError, mp4_available
 from stride.runtime.robots.walk import walk_frames
@@ -81,9 +82,11 @@ def scene_video(
     height: int = 240,
     keep_frames: bool = False,
     progress: Callable[[int, int], None] | None = None,
+    scene: MissionScene | None = None,
 ) -> tuple[Path, PlaybackReport]:
     """Render ``frames`` of ``mission`` to the video ``out`` (its suffix becomes ``.gif`` when
-    ffmpeg is missing). With ``keep_frames`` the PNG frames stay in ``out``'s stem directory.
+    ffmpeg is missing). With ``keep_frames`` the PNG frames stay in ``out``'s stem directory;
+    ``scene`` reuses a built scene.
     Raises :class:`StrideError` if the run collides (the collision named), and
     :class:`~stride.runtime.robots.render.RenderError` where no GL is available."""
     out = Path(out)
@@ -92,7 +95,7 @@ def scene_video(
     frames_dir = out.with_suffix("") if keep_frames else Path(tempfile.mkdtemp(prefix="stride-"))
     try:
         report = play(mission, frames, render_dir=frames_dir, fps=fps, width=width,
-                      height=height, progress=progress)
+                      height=height, progress=progress, scene=scene)
         if report.collisions:
             first = report.collisions[0]
             raise StrideError(Diagnostic.error(
