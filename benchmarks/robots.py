@@ -28,6 +28,7 @@ from stride.runtime.robots.pinocchio_model import build_pinocchio
 ROOT = Path(__file__).resolve().parent.parent
 REPORT = ROOT / "benchmarks" / "reports" / "robots.md"
 MISSION = ROOT / "examples" / "cdc_pickup.stride"
+CORRIDOR = (5, 3)
 
 
 def walking_frames(n: int) -> list[IkTargets]:
@@ -68,9 +69,9 @@ def _ik(repeats: int, n: int) -> dict[str, float]:
 
 
 def _frames(mission: Mission, steps: int, fps: float) -> list[playback.SceneFrame]:
-    """Cassie's planned walk from its start on the CDC map (a turn at the end), the obstacle
-    driving along its row meanwhile."""
-    x, y, _ = mission_scene.cell_center(mission, mission.agents[0].start)
+    """Cassie's planned walk east along the CDC map's long corridor (row 3, from column 5; a
+    turn at the end), the obstacle driving to and fro meanwhile."""
+    x, y, _ = mission_scene.cell_center(mission, CORRIDOR)
     ox, oy, _ = mission_scene.cell_center(mission, mission.obstacles[0].start)
     plan = [(0.4, 0.0)] * (steps - 2) + [(0.4, math.radians(22.5))] * 2
     frames = walk.walk_frames(plan, start=(x, y), fps=fps)
@@ -142,6 +143,7 @@ def main(quick: bool = False) -> str:
         f"| playback with collision check every frame, no rendering (CDC map, "
         f"{pb['frames']} frames = {pb['duration']:.1f} s of walking) | {pb['fps']:.0f} frames/s "
         f"= {pb['realtime']:.1f}x real time | > 1x |",
+        f"| collisions reported on that clear path | {pb['collisions']} | 0 |",
         "",
         "## Details",
         "",
@@ -152,7 +154,6 @@ def main(quick: bool = False) -> str:
         f"| IK: worst CoM / foot / loop residual | {ik['com']:.1e} m / {ik['foot_p']:.1e} m, "
         f"{ik['foot_r']:.1e} rad / {ik['loop']:.1e} m |",
         f"| playback: worst IK residual over the walk | {pb['residual']:.1e} m |",
-        f"| playback: collisions found (clear path) | {pb['collisions']} |",
         f"| scene update + mj_forward + collision query alone | {pb['check_fps']:.0f} frames/s |",
         f"| playback rendered at 320x240 ({gl}) | "
         + (f"{pb['render_fps']:.1f} frames/s = {pb['render_realtime']:.2f}x real time |"

@@ -9,11 +9,12 @@ are sampled at ``fps`` and rotated into the world.
 
 The PIPM's feet are points and its contact switch instantaneous; for a robot the swing foot
 lifts at one switch and lands, at the next foot placement, at the next, on a half-sine of
-:data:`SWING_LIFT`. The CoM runs :data:`COM_HEIGHT` above the ground of the stance foot (Cassie's
-CoM when standing; the PIPM's ``h_apex`` of 0.985 m is the template's apex height, which
-Cassie's legs cannot reach with the feet a step apart), blended linearly from one apex to the
-next on a step up or down (the CoM surface of §2.1.1). The heading turns smoothly from the old
-to the new heading over each step's first half.
+:data:`SWING_LIFT`; after the last switch the trailing foot comes alongside the last one by
+the final apex, where the walk ends. The CoM runs :data:`COM_HEIGHT` above the ground of the
+stance foot (Cassie's CoM when standing; the PIPM's ``h_apex`` of 0.985 m is the template's
+apex height, which Cassie's legs cannot reach with the feet a step apart), blended linearly
+from one foothold's ground to the next over each step (the CoM surface of §2.1.1). The
+heading turns smoothly from the old to the new heading over each step's first half.
 """
 
 from __future__ import annotations
@@ -154,8 +155,15 @@ def walk_frames(
     # the foot before the first: the stance foot mirrored across the CoM's line of travel
     before = holds[0] + 2 * side * float(side @ (com0 - holds[0]))
     holds.insert(0, before)  # holds[k] is the foot that lands at switch k-1 (k ≥ 1)
-    switch_times = [s.t0 + s.t1 for s in plan]
-    end = plan[-1].t0 + plan[-1].t1 + plan[-1].t2
+    last = plan[-1]
+    end = last.t0 + last.t1 + last.t2
+    # after the last switch the trailing foot comes alongside: the last foothold mirrored
+    # across the line of travel through the final apex
+    y_end = float(state_at(last.y_switch, last.v_y_switch, last.y_foot_n, w, last.t2)[0])
+    com_end = world(last, last.d, y_end)
+    side = np.array([-math.sin(last.theta), math.cos(last.theta)])
+    holds.append(holds[-1] + 2 * side * float(side @ (com_end - holds[-1])))
+    switch_times = [s.t0 + s.t1 for s in plan] + [end]
     n = int(math.floor(end * fps + 1e-9)) + 1
     frames = []
     k = 0
@@ -176,22 +184,17 @@ def walk_frames(
             x, _ = state_at(s.x_switch, s.v_switch, s.d, w, tau - s.t1)
             y, _ = state_at(s.y_switch, s.v_y_switch, s.y_foot_n, w, tau - s.t1)
             stance_idx, swing_from, swing_to = k + 2, k + 1, k + 3
-            t_lift = switch_times[k]
-            t_land = switch_times[k + 1] if k + 1 < len(plan) else math.inf
+            t_lift, t_land = switch_times[k], switch_times[k + 1]
             stance = "left" if s.stance_c == "right" else "right"
         com_xy = world(s, float(x), float(y))
         stance_xy = holds[stance_idx]
-        if swing_to < len(holds) and math.isfinite(t_land):
-            a, b = holds[swing_from], holds[swing_to]
-            frac = (t - t_lift) / (t_land - t_lift)
-            xy = a + (b - a) * _smooth(frac)
-            za, zb = floor(*a), floor(*b)
-            lift = SWING_LIFT * math.sin(math.pi * min(max(frac, 0.0), 1.0))
-            z = za + (zb - za) * _smooth(frac) + lift
-            swing = (float(xy[0]), float(xy[1]), z)
-        else:  # after the last switch the trailing foot stays where it is
-            a = holds[swing_from]
-            swing = (float(a[0]), float(a[1]), floor(*a))
+        a, b = holds[swing_from], holds[swing_to]
+        frac = (t - t_lift) / (t_land - t_lift) if t_land > t_lift else 1.0
+        xy = a + (b - a) * _smooth(frac)
+        za, zb = floor(*a), floor(*b)
+        lift = SWING_LIFT * math.sin(math.pi * min(max(frac, 0.0), 1.0))
+        z = za + (zb - za) * _smooth(frac) + lift
+        swing = (float(xy[0]), float(xy[1]), z)
         stance_pos = (float(stance_xy[0]), float(stance_xy[1]), floor(*stance_xy))
         # the CoM rides COM_HEIGHT above the ground, blended from foothold c to foothold n
         z_c = floor(*holds[k + 1]) + COM_HEIGHT
