@@ -39,6 +39,12 @@ class Synthesised:
     seconds: float
     """Wall time from the game to a loaded controller."""
     timings: dict[str, float]
+    agent: str = ""
+    patrol: Patrol | None = None
+    state: AgentState | None = None
+    avoid: frozenset[Cell] = frozenset()
+    assignable: Assignable | None = None
+    """What was synthesised (so a benchmark can synthesise it again)."""
 
 
 def provenance(team: Team) -> Provenance:
@@ -63,4 +69,5 @@ def synthesise(team: Team, agent: str, workdir: Path, name: str, *, patrol: Patr
     controller = load(next(p for p in paths if p.suffix == ".json"), "python")
     t3 = time.perf_counter()
     timings = {"lower": t1 - t0, **compiled.timings, "load": t3 - t2}
-    return Synthesised(controller, name, compiled.machine.num_nodes, t3 - t0, timings)
+    return Synthesised(controller, name, compiled.machine.num_nodes, t3 - t0, timings, agent,
+                       patrol, state, avoid, assignable)
