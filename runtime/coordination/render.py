@@ -118,7 +118,9 @@ def frame(run: Run, t: int, recent: Sequence[Event] = ()) -> Image.Image:
             draw.line((cx, cy, cx + 12 * dx, cy + 12 * dy), fill=FREE, width=3)
     draw.rectangle((0, 0, img.width - 1, _BANNER - 1), fill=(235, 235, 235))
     names = ", ".join(f"{a.name} ({a.kind})" for a in team.agents)
-    draw.text((6, 5), f"{run.mission} · step {t} · {run.method} · {names}", fill=TEXT)
+    method = {"resynthesis": "resynthesis (Alg. 2)", "assignable": "assignable goals (Alg. 3)"}
+    draw.text((6, 5), f"{run.mission} · step {t} · {method.get(run.method, run.method)} · "
+              f"{names}", fill=TEXT)
     y = grid.rows * CELL + _BANNER + 3
     for e in list(recent)[-4:]:
         draw.text((6, y), _short(f"[{e.step}] {e.text}", img.width), fill=TEXT)
@@ -127,6 +129,7 @@ def frame(run: Run, t: int, recent: Sequence[Event] = ()) -> Image.Image:
 
 
 def _short(text: str, width: int) -> str:
+    text = text.replace("→", "->")  # the default bitmap font has no arrow
     room = max(10, width // 6)
     return text if len(text) <= room else text[:room - 1] + "…"
 
