@@ -86,6 +86,14 @@ class RegionDecl:
 
 
 @dataclass(frozen=True)
+class BeliefDecl:
+    """``belief joint|individual|none``: how hidden obstacles are tracked (§3.4.1, §3.5, §3.6.4)."""
+
+    mode: Name
+    span: Span
+
+
+@dataclass(frozen=True)
 class RegionsDecl:
     span: Span
     auto: int | None = None
@@ -190,6 +198,7 @@ class MissionAst:
     worlds: list[WorldDecl] = field(default_factory=list)
     places: list[PlaceDecl] = field(default_factory=list)
     regions: list[RegionsDecl] = field(default_factory=list)
+    beliefs: list[BeliefDecl] = field(default_factory=list)
     obstacles: list[ObstacleDecl] = field(default_factory=list)
     agents: list[AgentDecl] = field(default_factory=list)
     resolvables: list[ResolvableDecl] = field(default_factory=list)

@@ -124,6 +124,10 @@ class Mission:
     agents: list[Agent] = field(default_factory=list)
     regions: list[Region] = field(default_factory=list)
     regions_span: Span | None = None
+    regions_auto: int | None = None
+    """N of ``regions auto N`` (the partition is built when the belief game is lowered)."""
+    belief: tuple[str, Span] | None = None
+    """``belief joint|individual|none`` and where it is written (None: the default, joint)."""
     resolvables: list[Resolvable] = field(default_factory=list)
     keyframes: dict[str, object] = field(default_factory=dict)
     """name → stride.runtime.locomotion.library.LibraryReport"""
@@ -293,6 +297,7 @@ class Checker:
                      + [(d.name, "agent") for d in tree.agents]
                      + [(d.name, "resolvable obstacle") for d in tree.resolvables])
         self._regions(m)
+        self._belief(m)
         for rd in tree.resolvables:
             self._resolvable(m, rd)
         self._games(m)
@@ -479,6 +484,7 @@ class Checker:
         rd = decls[0]
         m.regions_span = rd.span
         if rd.auto is not None:
+            m.regions_auto = rd.auto
             if rd.auto < 1:
                 self.bag.error(f"'regions auto' needs at least one region, not {rd.auto}",
                                rd.span)
@@ -501,6 +507,25 @@ class Checker:
                     break
             covered.update({c: reg.name.text for c in cells})
             m.regions.append(Region(reg.name.text, cells, reg.span))
+        if self.grid is not None and len(m.regions) == len(rd.regions):
+            missing = [c for c in self.grid.cells() if self.grid.kind(c) != "wall"
+                       and c not in covered]
+            if missing:
+                shown = ", ".join(self.grid.describe(c) for c in missing[:6])
+                more = f" and {len(missing) - 6} more" if len(missing) > 6 else ""
+                self.bag.error(f"the belief regions miss {len(missing)} free "
+                               f"cell{'s' if len(missing) != 1 else ''}: {shown}{more}",
+                               rd.span, hint="belief regions partition the free cells: add a "
+                                             "region holding them, or write 'regions auto N'")
+
+    def _belief(self, m: Mission) -> None:
+        decls = self.ast.beliefs
+        for extra in decls[1:]:
+            self.bag.error("a mission has one belief statement", extra.span,
+                           notes=[Note("the first is here", decls[0].span)],
+                           hint="keep one of 'belief joint', 'belief individual', 'belief none'")
+        if decls:
+            m.belief = (decls[0].mode.text, decls[0].span)
 
     def _resolvable(self, m: Mission, rd: ast.ResolvableDecl) -> None:
         c = self.cell(rd.cell, m.places, f"resolvable '{rd.name.text}'", allow_wall=True)

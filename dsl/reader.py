@@ -14,8 +14,8 @@ from stride.dsl import ast
 from stride.dsl.diagnostics import Diagnostic, DiagnosticBag, Note, Span
 from stride.dsl.syntax import Atom, Formula, Node, Statement, SyntaxTree
 
-TOP_LEVEL = ("mission", "world", "place", "regions", "obstacle", "agent", "resolvable",
-             "keyframes", "game")
+TOP_LEVEL = ("mission", "world", "place", "regions", "belief", "obstacle", "agent",
+             "resolvable", "keyframes", "game")
 
 
 class _Shape(Exception):
@@ -198,6 +198,7 @@ class Reader:
         handlers: dict[str, Callable[[Statement], None]] = {
             "mission": self._mission, "world": self._world, "place": self._place,
             "regions": self._regions, "obstacle": self._obstacle, "agent": self._agent,
+            "belief": self._belief,
             "resolvable": self._resolvable, "keyframes": self._keyframes, "game": self._game,
         }
         for node in self.tree.nodes:
@@ -333,6 +334,13 @@ class Reader:
 
             self._guard(one)
         self.mission.regions.append(ast.RegionsDecl(stmt.span, regions=tuple(regions)))
+
+    def _belief(self, stmt: Statement) -> None:
+        cur = self._cursor(stmt)
+        mode = cur.keyword("joint", "individual", "none")
+        cur.done()
+        self._no_block(stmt)
+        self.mission.beliefs.append(ast.BeliefDecl(mode, stmt.span))
 
     def _obstacle(self, stmt: Statement) -> None:
         cur = self._cursor(stmt)

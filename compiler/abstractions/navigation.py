@@ -124,14 +124,16 @@ def check_supported(m: Mission, ctx: LoweringContext) -> None:
     for extra in m.agents[1:]:
         not_lowered_yet(ctx, "multi-agent missions (thesis ch. 4) are not lowered yet",
                         extra.span, "keep one agent per mission file for now")
-    for agent in m.agents[:1]:
-        if agent.sees is not None:
-            not_lowered_yet(ctx, "visibility ('sees') needs the belief abstraction of §3.4.1, "
-                            "which is not lowered yet", agent.sees[2],
-                            "remove the 'sees' line for the fully observable game")
-    if m.regions_span is not None:
-        not_lowered_yet(ctx, "belief regions are not lowered yet (belief abstraction, §3.4.1)",
-                        m.regions_span, "remove 'regions' for the fully observable game")
+    observed = any(agent.sees is not None for agent in m.agents[:1])
+    if m.regions_span is not None and not observed:
+        ctx.bag.error("belief regions need partial observability: the agent has no 'sees' "
+                      "line", m.regions_span,
+                      hint="add 'sees 4 cells, blocked by wall' to the agent, or remove "
+                           "'regions' for the fully observable game")
+    if m.belief is not None and not observed:
+        ctx.bag.error("'belief' needs partial observability: the agent has no 'sees' line",
+                      m.belief[1], hint="add 'sees 4 cells, blocked by wall' to the agent, or "
+                                        "remove 'belief' for the fully observable game")
     for res in m.resolvables:
         not_lowered_yet(ctx, "resolvable obstacles (§4.1) are not lowered yet", res.span,
                         "mark the cell as a wall or free in the map for now")
@@ -154,6 +156,11 @@ def lower_navigation(m: Mission, ctx: LoweringContext) -> ir.Game:
         ctx.bag.raise_if_errors()
         raise AssertionError("unreachable")
     agent = m.agents[0]
+    if agent.sees is not None:  # partial observability: the belief game (§3.4.1, §3.5)
+        ctx.bag.raise_if_errors()
+        from stride.compiler.abstractions.belief import lower_belief
+
+        return lower_belief(m, ctx)
     a = agent.name
     ctx.var(f"{a}.x", ir.IntDomain(0, grid.cols - 1), "sys", agent.start_span)
     ctx.var(f"{a}.y", ir.IntDomain(0, grid.rows - 1), "sys", agent.start_span)

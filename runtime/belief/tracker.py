@@ -137,8 +137,12 @@ def possible_cells(world: BeliefWorld, state: ObstacleState, robot_cell: int) ->
     return pool - world.visible(robot_cell)
 
 
-def _reach(world: BeliefWorld, cells: Iterable[int]) -> frozenset[int]:
+def reach(world: BeliefWorld, cells: Iterable[int]) -> frozenset[int]:
+    """The cells one obstacle move (or none) from ``cells``."""
     return frozenset().union(*(world.moves(c) for c in cells))
+
+
+_reach = reach
 
 
 def allowed_successors(world: BeliefWorld, state: ObstacleState, robot_cell: int,
