@@ -26,7 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 from stride.runtime.locomotion.keyframes import (
     TABLE_3_2,
+    KeyframeDecision,
     KeyframeParams,
+    UnsafeKeyframeError,
     decide_next_apex_velocity,
 )
 from stride.runtime.locomotion.pipm import state_at
@@ -37,6 +39,14 @@ COM_HEIGHT = 0.861
 :func:`stride.runtime.robots.cassie.standing_pose`)."""
 SWING_LIFT = 0.07
 """Peak height of a swing foot above the higher of its two footholds (m)."""
+
+MAX_FOOT_SPREAD = 0.45
+"""Path following: the lateral distance (m) between consecutive footholds beyond which a step
+is penalised (Cassie's hips are 0.27 m apart; the planner's nominal gait spreads 0.4 m)."""
+NOMINAL_V_APEX = 0.45
+"""Path following: the apex velocity (m/s) the walk starts at and keeps near."""
+FOLLOW_LENGTHS = (0.21, 0.31, 0.38, 0.47)
+"""Path following: the step lengths (of Table 3.2's) tried at each step."""
 
 Ground = Callable[[float, float], float]
 Obstacles = Callable[[float], dict[str, tuple[float, float]]]
@@ -68,48 +78,90 @@ def _rot(theta: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
+Chooser = Callable[[int, np.ndarray, float], Sequence[tuple[float, float]]]
+"""Step ``k``'s candidates ``(d, Δθ)`` given the apex position and heading it starts from, in
+order of preference; no candidates end the walk."""
+Scorer = Callable[[np.ndarray, "_Step", KeyframeDecision], float]
+"""The cost of a candidate step by the apex position it leads to, the step and Algorithm 1's
+decision for it."""
+
+
+def _step(d: float, dth: float, t0: float, origin: np.ndarray, theta: float, stance: str,
+          v_apex: float, delta_y1: float, delta_y2: float,
+          params: KeyframeParams) -> tuple[_Step, KeyframeDecision, np.ndarray]:
+    """One planned step and the apex it ends at (raises UnsafeKeyframeError)."""
+    dec = decide_next_apex_velocity(d, v_apex, delta_y1, delta_y2, params, dth)
+    sag, lat = dec.sagittal, dec.lateral
+    step = _Step(
+        t0=t0,
+        t1=float(np.asarray(sag.t_fhws).ravel()[0]),
+        t2=float(np.asarray(sag.t_shws).ravel()[0]),
+        origin=origin.copy(),
+        theta_old=theta,
+        theta=theta + dth,
+        x_foot_c=float(np.asarray(sag.x_foot_c)),
+        y_foot_c=float(np.asarray(lat.y_foot_c)),
+        v_x=v_apex * math.cos(dth),
+        v_y=-v_apex * math.sin(dth),
+        x_switch=float(np.asarray(sag.x_switch).ravel()[0]),
+        y_switch=float(np.asarray(lat.y_switch).ravel()[0]),
+        v_switch=float(np.asarray(sag.v_switch).ravel()[0]),
+        v_y_switch=float(np.asarray(lat.v_y_switch).ravel()[0]),
+        d=float(d),
+        y_foot_n=float(np.asarray(lat.y_foot_n).ravel()[0]),
+        stance_c=stance,
+    )
+    y_apex_n = float(state_at(step.y_switch, step.v_y_switch, step.y_foot_n,
+                              params.omega, step.t2)[0])
+    return step, dec, origin + _rot(step.theta) @ np.array([step.d, y_apex_n])
+
+
 def _plan(
-    steps: Sequence[tuple[float, float]],
+    choose: Chooser,
     start: tuple[float, float],
     heading: float,
     v_apex: float,
     delta_y1: float,
     delta_y2: float,
     params: KeyframeParams,
+    score: Scorer | None = None,
+    waypoint_offset: float | None = None,
 ) -> list[_Step]:
-    out = []
+    """Chain Algorithm 1 over the chosen steps: the first safe candidate, or with ``score``
+    the safe candidate of least cost. An unsafe-only choice raises UnsafeKeyframeError.
+    With ``waypoint_offset`` each step's lateral waypoint Δy1 is reset to that distance on
+    the side of Δy2 (for a walk steered by its chooser, not by a lateral waypoint line)."""
+    out: list[_Step] = []
     origin, theta, t0 = np.array(start, dtype=float), heading, 0.0
     stance = "right" if delta_y2 > 0 else "left"  # Δy2 = y_apex − y_foot
-    for d, dth in steps:
-        dec = decide_next_apex_velocity(d, v_apex, delta_y1, delta_y2, params, dth)
-        sag, lat = dec.sagittal, dec.lateral
-        step = _Step(
-            t0=t0,
-            t1=float(np.asarray(sag.t_fhws).ravel()[0]),
-            t2=float(np.asarray(sag.t_shws).ravel()[0]),
-            origin=origin.copy(),
-            theta_old=theta,
-            theta=theta + dth,
-            x_foot_c=float(np.asarray(sag.x_foot_c)),
-            y_foot_c=float(np.asarray(lat.y_foot_c)),
-            v_x=v_apex * math.cos(dth),
-            v_y=-v_apex * math.sin(dth),
-            x_switch=float(np.asarray(sag.x_switch).ravel()[0]),
-            y_switch=float(np.asarray(lat.y_switch).ravel()[0]),
-            v_switch=float(np.asarray(sag.v_switch).ravel()[0]),
-            v_y_switch=float(np.asarray(lat.v_y_switch).ravel()[0]),
-            d=float(d),
-            y_foot_n=float(np.asarray(lat.y_foot_n).ravel()[0]),
-            stance_c=stance,
-        )
+    while True:
+        candidates = list(choose(len(out), origin, theta))
+        if not candidates:
+            return out
+        best: tuple[float, _Step, KeyframeDecision, np.ndarray] | None = None
+        error: UnsafeKeyframeError | None = None
+        for d, dth in candidates:
+            try:
+                step, dec, nxt = _step(d, dth, t0, origin, theta, stance, v_apex, delta_y1,
+                                       delta_y2, params)
+            except UnsafeKeyframeError as exc:
+                error = exc
+                continue
+            cost = score(nxt, step, dec) if score is not None else 0.0
+            if best is None or cost < best[0]:
+                best = (cost, step, dec, nxt)
+            if score is None:
+                break
+        if best is None:
+            assert error is not None
+            raise error
+        _, step, dec, origin = best
         out.append(step)
-        y_apex_n = float(state_at(step.y_switch, step.v_y_switch, step.y_foot_n,
-                                  params.omega, step.t2)[0])
-        origin = origin + _rot(step.theta) @ np.array([step.d, y_apex_n])
         theta, t0 = step.theta, t0 + step.t1 + step.t2
         stance = "left" if stance == "right" else "right"
         v_apex, delta_y1, delta_y2 = dec.v_apex_opt, dec.delta_y1_n, dec.delta_y2_n
-    return out
+        if waypoint_offset is not None:
+            delta_y1 = math.copysign(waypoint_offset, delta_y2)
 
 
 def _smooth(s: float) -> float:
@@ -135,9 +187,16 @@ def walk_frames(
     gives the ground height (default flat at 0); ``obstacles(t)`` the obstacles' positions.
     Raises :class:`~stride.runtime.locomotion.keyframes.UnsafeKeyframeError` for an unsafe
     step, as the planner does."""
+    plan = _plan(lambda k, o, th: [tuple(steps[k])] if k < len(steps) else [], start, heading,
+                 v_apex, delta_y1, delta_y2, params)
+    return _sample(plan, fps, ground, obstacles, params)
+
+
+def _sample(plan: list[_Step], fps: float, ground: Ground | None, obstacles: Obstacles | None,
+            params: KeyframeParams) -> list[SceneFrame]:
+    """Frames of a planned walk at ``fps``, from its first apex to its last."""
     if fps <= 0:
         raise ValueError(f"fps must be positive, got {fps}")
-    plan = _plan(steps, start, heading, v_apex, delta_y1, delta_y2, params)
     if not plan:
         return []
     floor = ground or (lambda x, y: 0.0)
@@ -214,3 +273,62 @@ def walk_frames(
             )
         )
     return frames
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+def follow_path(
+    waypoints: Sequence[tuple[float, float]],
+    *,
+    start: tuple[float, float],
+    heading: float,
+    fps: float = 30.0,
+    ground: Ground | None = None,
+    obstacles: Obstacles | None = None,
+    reach: float = 0.8,
+    final_reach: float = 0.25,
+    max_steps: int = 400,
+    params: KeyframeParams = TABLE_3_2,
+) -> tuple[list[SceneFrame], list[float]]:
+    """Walk through ``waypoints`` (world x, y) from the apex at ``start`` heading ``heading``:
+    a waypoint counts as passed
+    within ``reach`` of it (``final_reach`` for the last, where the walk ends). Each step is
+    the safe one (Algorithm 1's criteria) among all of Table 3.2's step lengths and heading
+    changes whose next apex is nearest the waypoint, heading toward it. Returns the
+    frames and the time each waypoint was passed."""
+    lengths = sorted(set(FOLLOW_LENGTHS) & set(params.step_lengths)) or sorted(params.step_lengths)
+    passed: list[int] = []
+
+    def choose(k: int, origin: np.ndarray, theta: float) -> list[tuple[float, float]]:
+        while len(passed) < len(waypoints):
+            last = len(passed) == len(waypoints) - 1
+            if math.dist(origin, waypoints[len(passed)]) >= (final_reach if last else reach):
+                break
+            passed.append(k)
+        if len(passed) == len(waypoints) or k >= max_steps:
+            return []
+        return [(d, h) for h in params.headings for d in lengths]
+
+    def score(nxt: np.ndarray, step: _Step, dec: KeyframeDecision) -> float:
+        target = waypoints[min(len(passed), len(waypoints) - 1)]
+        mid = 0.5 * (step.origin + nxt)  # the sway-free path between two apexes
+        err = abs(_wrap(math.atan2(target[1] - mid[1], target[0] - mid[0]) - step.theta))
+        # keep the gait regular: Δy2 near its nominal value (a foot under the CoM cannot
+        # steer, Proposition 2.1.3) and the apex velocity mid-range
+        sway = abs(abs(dec.delta_y2_n) - params.delta_y2_d)
+        pace = abs(dec.v_apex_opt - NOMINAL_V_APEX)
+        progress = min(step.d, math.dist(mid, target)) * math.cos(err)
+        # footholds Cassie's legs can span: the new foot not too far beside the stance foot
+        wide = max(0.0, abs(step.y_foot_n - step.y_foot_c) - MAX_FOOT_SPREAD)
+        return err + 5.0 * sway + 1.0 * pace - 0.5 * progress + 20.0 * wide
+
+    plan = _plan(choose, start, heading, NOMINAL_V_APEX, params.delta_y1_d, params.delta_y2_d,
+                 params, score, waypoint_offset=params.delta_y1_d)
+    while len(passed) < len(waypoints):  # ran out of steps (max_steps)
+        passed.append(len(plan))
+    frames = _sample(plan, fps, ground, obstacles, params)
+    end = plan[-1].t0 + plan[-1].t1 + plan[-1].t2 if plan else 0.0
+    times = [plan[k].t0 if k < len(plan) else end for k in passed]
+    return frames, times
