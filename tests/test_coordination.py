@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -264,3 +265,20 @@ def test_cli_refuses_a_lone_agent(tmp_path: Path, capsys: pytest.CaptureFixture[
 def test_team_of_reports_with_diagnostics() -> None:
     with pytest.raises(StrideError, match="no world map|needs a world map"):
         team_of(parse_mission("mission m\nagent a : biped {\n  start (0, 0)\n}\n", "m.stride"))
+
+
+def test_a_patrol_cut_off_by_what_sensing_finds_is_diagnosed() -> None:
+    """Case study 3 with l43 found untraversable: Cassie's home is cut off, so restoring her
+    patrol is unrealizable — said at her task line, not as a traceback."""
+    path = EXAMPLES / "coop_case3.stride"
+    text = path.read_text(encoding="utf-8").replace(
+        "place homeC = l14\n", "place homeC = l14\nresolvable pit at l43 {\n  actually wall\n}\n")
+    t = team_of(parse_mission(text, "cut.stride"))
+    with pytest.raises(CoordinationError) as info:
+        coordinate(t, HORIZON)
+    (d,) = info.value.diagnostics
+    assert re.match(r"cassie cannot be given Patrol\(l14, l70\) from l\d+: its game is "
+                    r"unrealizable \(cells it must avoid now: l43\)$", d.message), d.message
+    assert "l43" in d.message and d.span is not None and d.span.file == "cut.stride"
+    assert d.span.line == next(i for i, ln in enumerate(text.splitlines(), 1)
+                               if "task patrol homeC" in ln)

@@ -1,9 +1,10 @@
 """Abstractions: a checked mission becomes a finite-domain GR(1) game (Game IR).
 
 :func:`lower` picks the abstraction: the fully observable navigation game
-(:mod:`.navigation`, thesis §3.1/§3.4) for a mission with an agent, or the raw game of a
-``game`` block (:mod:`.raw`).  Belief, action-planner and multi-agent lowerings come later;
-missions that need them get a diagnostic, never a wrong game.
+(:mod:`.navigation`, thesis §3.1/§3.4) for a mission with an agent, the team game
+(:mod:`.multiagent`, ch. 4: all agents' games side by side) for a mission with several agents
+or resolvable obstacles, or the raw game of a ``game`` block (:mod:`.raw`).  Missions that need
+a lowering not written yet get a diagnostic, never a wrong game.
 """
 
 from __future__ import annotations

@@ -21,10 +21,12 @@ from stride.compiler.abstractions.multiagent import (
     agent_game,
 )
 from stride.compiler.emit import Provenance, write
-from stride.compiler.emit.build import compile_result
+from stride.compiler.emit.build import Unrealizable, compile_result
 from stride.compiler.pipeline import check
+from stride.dsl.diagnostics import Diagnostic
 from stride.dsl.world import Cell
 from stride.runtime.controller import Controller, load
+from stride.runtime.coordination.tasks import CoordinationError
 
 ORDERING = "interleave"
 """The static interleaved order: these games are small, so the order race of ``auto`` (which
@@ -63,7 +65,17 @@ def synthesise(team: Team, agent: str, workdir: Path, name: str, *, patrol: Patr
                       assignable=assignable, game_name=name)
     t1 = time.perf_counter()
     res = check(game, ordering=ORDERING, strategy=True)
-    compiled = compile_result(res, name, provenance(team), annotate=False, dot=False)
+    try:
+        compiled = compile_result(res, name, provenance(team), annotate=False, dot=False)
+    except Unrealizable:
+        n = team.name_of
+        avoided = ", ".join(n(c) for c in sorted(avoid, key=team.grid.index)) or "none"
+        raise CoordinationError(Diagnostic.error(
+            f"{agent} cannot be given Patrol({n(patrol.a)}, {n(patrol.b)}) from "
+            f"{n(state.cell)}: its game is unrealizable (cells it must avoid now: {avoided})",
+            team.agent(agent).task_span,
+            hint="a resolved obstacle may have cut the patrol's targets off; change the "
+                 "targets or the map")) from None
     t2 = time.perf_counter()
     paths = write(compiled.files, workdir / name)
     controller = load(next(p for p in paths if p.suffix == ".json"), "python")
