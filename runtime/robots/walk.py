@@ -187,8 +187,10 @@ def walk_frames(
     gives the ground height (default flat at 0); ``obstacles(t)`` the obstacles' positions.
     Raises :class:`~stride.runtime.locomotion.keyframes.UnsafeKeyframeError` for an unsafe
     step, as the planner does."""
-    plan = _plan(lambda k, o, th: [tuple(steps[k])] if k < len(steps) else [], start, heading,
-                 v_apex, delta_y1, delta_y2, params)
+    def choose(k: int, origin: np.ndarray, theta: float) -> list[tuple[float, float]]:
+        return [(steps[k][0], steps[k][1])] if k < len(steps) else []
+
+    plan = _plan(choose, start, heading, v_apex, delta_y1, delta_y2, params)
     return _sample(plan, fps, ground, obstacles, params)
 
 
