@@ -160,14 +160,19 @@ def _check_frames(frames: Sequence[SceneFrame], obstacles: set[str], doors: set[
 
 def follow_camera(frame: SceneFrame, previous: Camera | None = None,
                   distance: float = 3.5) -> Camera:
-    """A camera looking at Cassie (and the quadrotor, if any) from behind and to the side,
-    its target smoothed from ``previous``."""
+    """A camera looking at Cassie (and the quadrotor, if any: at their midpoint, from farther
+    the farther apart they are) from the south-east, smoothed from ``previous``."""
     look = np.array(frame.com, dtype=float)
+    elevation = -35.0
     if frame.quad is not None:
-        look = 0.5 * (look + np.array(frame.quad))
+        quad = np.array(frame.quad, dtype=float)
+        distance = max(distance, 1.3 * float(np.linalg.norm(quad[:2] - look[:2])) + 2.0)
+        look = 0.5 * (look + quad)
+        elevation = -50.0
     if previous is not None:
         look = 0.8 * np.array(previous.lookat) + 0.2 * look
-    return Camera(tuple(float(v) for v in look), distance, 135.0, -35.0)  # type: ignore[arg-type]
+        distance = 0.9 * previous.distance + 0.1 * distance
+    return Camera((float(look[0]), float(look[1]), float(look[2])), distance, 135.0, elevation)
 
 
 def play(
@@ -183,6 +188,7 @@ def play(
     camera: Callable[[SceneFrame, Camera | None], Camera] | None = None,
     scene: MissionScene | None = None,
     shadows: bool = False,
+    render_every: int = 1,
 ) -> PlaybackReport:
     """Play ``frames`` in ``mission``'s scene (see the module docstring).
 
@@ -191,7 +197,8 @@ def play(
     ``render_dir/frame_00000.png``…, and with ``video`` also to ``render_dir/playback.mp4``
     (``.gif`` where ffmpeg is missing) at ``fps`` frames per second; without ``shadows`` (and
     without multisampling) a software-GL frame renders about ten times faster. ``scene`` reuses
-    a built :class:`~stride.runtime.robots.mission_scene.MissionScene`. Raises
+    a built :class:`~stride.runtime.robots.mission_scene.MissionScene`. ``render_every`` renders
+    only every n-th frame (a faster-than-real-time video; every frame is still checked). Raises
     :class:`~stride.dsl.diagnostics.StrideError` for malformed frames and
     :class:`~stride.runtime.robots.render.RenderError` when rendering is impossible."""
     ms = scene or mission_scene.build_mission_scene(mission)
@@ -245,10 +252,11 @@ def play(
                     sc.set_door(data, leaf, share * angle)
             mujoco.mj_forward(model, data)
             collisions += [Collision(i, c.geom, c.other, c.depth) for c in sc.collisions(data)]
-            if renderer is not None and out_dir is not None:
-                cam = (camera or follow_camera)(frame, cam)
+            if renderer is not None:
+                cam = (camera or follow_camera)(frame, cam)  # every frame: smooth at any speed
+            if renderer is not None and out_dir is not None and i % max(1, render_every) == 0:
                 image = renderer.render(data, cam)
-                save_png(out_dir / f"frame_{i:05d}.png", image)
+                save_png(out_dir / f"frame_{i // max(1, render_every):05d}.png", image)
                 if video:
                     images.append(image)
             if progress is not None:

@@ -1,11 +1,13 @@
-"""Short videos of missions: a planned walk on a mission's map, or any run's scene frames.
+"""Short videos of missions: a planned walk on a mission's map, a coordination run, or any
+run's scene frames.
 
 :func:`scene_video` renders a sequence of :class:`~stride.runtime.robots.playback.SceneFrame`
 (from the action planner, the coordination runs or :func:`walk_on_map`) into one MP4 (GIF where
 ffmpeg is missing), at a low resolution that software OpenGL renders in well under a second a
 frame, and refuses to write a video of a run that collides. :func:`walk_video` is the demo's:
 Cassie walking from its start cell along its heading on a mission's map, as far as the map
-lets it (phase-space plan, :mod:`~stride.runtime.robots.walk`).
+lets it (phase-space plan, :mod:`~stride.runtime.robots.walk`); :func:`coordination_video` a
+multi-agent mission run by the coordination layer (case study 1 by default).
 """
 
 from __future__ import annotations
@@ -83,10 +85,12 @@ def scene_video(
     keep_frames: bool = False,
     progress: Callable[[int, int], None] | None = None,
     scene: MissionScene | None = None,
+    speed: float = 1.0,
 ) -> tuple[Path, PlaybackReport]:
     """Render ``frames`` of ``mission`` to the video ``out`` (its suffix becomes ``.gif`` when
     ffmpeg is missing). With ``keep_frames`` the PNG frames stay in ``out``'s stem directory;
-    ``scene`` reuses a built scene.
+    ``scene`` reuses a built scene; ``speed`` above 1 plays the run faster (every frame is
+    still checked, every n-th rendered), for frames sampled at ``fps``.
     Raises :class:`StrideError` if the run collides (the collision named), and
     :class:`~stride.runtime.robots.render.RenderError` where no GL is available."""
     out = Path(out)
@@ -95,7 +99,8 @@ def scene_video(
     frames_dir = out.with_suffix("") if keep_frames else Path(tempfile.mkdtemp(prefix="stride-"))
     try:
         report = play(mission, frames, render_dir=frames_dir, fps=fps, width=width,
-                      height=height, progress=progress, scene=scene)
+                      height=height, progress=progress, scene=scene,
+                      render_every=max(1, round(speed)))
         if report.collisions:
             first = report.collisions[0]
             raise StrideError(Diagnostic.error(
@@ -129,4 +134,34 @@ def walk_video(
     frames = walk_on_map(mission, fps=fps)
     video, _ = scene_video(mission, frames, Path(out_dir) / f"{mission.name}-walk.mp4", fps=fps,
                            width=width, height=height, progress=progress)
+    return video
+
+
+CASE_STUDY_1 = DEFAULT_MISSION.parent / "coop_case1.stride"
+
+
+def coordination_video(
+    out_dir: str | Path,
+    mission_path: str | Path = CASE_STUDY_1,
+    *,
+    steps: int = 20,
+    fps: float = 10.0,
+    speed: float = 4.0,
+    width: int = 320,
+    height: int = 240,
+    progress: Callable[[int, int], None] | None = None,
+) -> Path:
+    """A video of a multi-agent mission run by the coordination layer for ``steps`` steps
+    (default: case study 1, the door: the quadrotor finds it closed, Cassie pushes it open)
+    as ``out_dir/<mission>.mp4``, ``speed`` times faster than real time."""
+    from stride.compiler.abstractions.multiagent import team_of
+    from stride.runtime.coordination.coordinator import coordinate
+    from stride.runtime.robots.runs import run_frames
+
+    path = Path(mission_path)
+    mission = parse_mission(path.read_text(encoding="utf-8"), str(path))
+    run = coordinate(team_of(mission), steps)
+    frames = run_frames(mission, run, fps=fps)
+    video, _ = scene_video(mission, frames, Path(out_dir) / f"{mission.name}.mp4", fps=fps,
+                           width=width, height=height, progress=progress, speed=speed)
     return video
