@@ -106,6 +106,8 @@ def cells_frames(
         n = int(math.floor(times[-1] * fps + 1e-9)) + 1
         frames_out = [SceneFrame(i / fps, (0.0, 0.0, 0.0), 0.0, "left", {}, {})
                       for i in range(n)]
+    if frames_out[-1].t < times[-1] - 1e-9:  # the run ends between two samples: end on it
+        frames_out.append(replace(frames_out[-1], t=times[-1]))
     quad_path = None
     if quad is not None:
         route = path(quad.name)
