@@ -3,7 +3,8 @@
 Run ``.venv/bin/python -m benchmarks.robots [--quick]`` or ``python -m benchmarks.run --only
 robots``; writes ``benchmarks/reports/robots.md``. Targets (issue 10): IK tracking at least 200
 frames per second; playback with a collision check every frame faster than real time without
-rendering. Medians over repeats, all measured in one run.
+rendering (a planned walk on the CDC map, and case study 1's coordination run with Cassie,
+the quadrotor and the door). Medians over repeats, all measured in one run.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 from stride.dsl.check import Mission, parse_mission
-from stride.runtime.robots import cassie, mission_scene, playback, render, walk
+from stride.runtime.robots import cassie, mission_scene, playback, render, runs, walk
 from stride.runtime.robots.ik import IkTargets, flat_pose
 from stride.runtime.robots.pinocchio_model import build_pinocchio
 
@@ -29,6 +30,7 @@ ROOT = Path(__file__).resolve().parent.parent
 REPORT = ROOT / "benchmarks" / "reports" / "robots.md"
 MISSION = ROOT / "examples" / "cdc_pickup.stride"
 CORRIDOR = (5, 3)
+CASE_1 = ROOT / "examples" / "coop_case1.stride"
 
 
 def walking_frames(n: int) -> list[IkTargets]:
@@ -119,11 +121,36 @@ def _playback(repeats: int, steps: int) -> dict[str, float]:
     return out
 
 
+def _case_study(repeats: int, steps: int) -> dict[str, float]:
+    """Case study 1 run by the coordination layer, walked, flown and played (door included)."""
+    from stride.compiler.abstractions.multiagent import team_of
+    from stride.runtime.coordination.coordinator import coordinate
+
+    mission = parse_mission(CASE_1.read_text(), str(CASE_1))
+    run = coordinate(team_of(mission), steps)
+    t0 = time.perf_counter()
+    frames = runs.run_frames(mission, run, fps=30.0)
+    plan_seconds = time.perf_counter() - t0
+    built = mission_scene.build_mission_scene(mission)
+    reports = [playback.play(mission, frames, scene=built) for _ in range(repeats)]
+    return {
+        "steps": steps,
+        "frames": len(frames),
+        "duration": frames[-1].t - frames[0].t,
+        "plan_seconds": plan_seconds,
+        "fps": statistics.median(r.frames / r.seconds for r in reports),
+        "realtime": statistics.median(r.realtime_factor for r in reports),
+        "collisions": max(len(r.collisions) for r in reports),
+        "residual": max(r.ik_residual_max for r in reports),
+    }
+
+
 def main(quick: bool = False) -> str:
     load = os.getloadavg()[0]
     repeats = 3 if quick else 5
     ik = _ik(repeats, 200 if quick else 400)
     pb = _playback(repeats, 6 if quick else 12)
+    cs = _case_study(1 if quick else 3, 12 if quick else 30)
     gl = render.rendering_available()[1]
     lines = [
         "# Robots benchmark",
@@ -144,6 +171,10 @@ def main(quick: bool = False) -> str:
         f"{pb['frames']} frames = {pb['duration']:.1f} s of walking) | {pb['fps']:.0f} frames/s "
         f"= {pb['realtime']:.1f}x real time | > 1x |",
         f"| collisions reported on that clear path | {pb['collisions']} | 0 |",
+        f"| whole-scene playback of case study 1 ({cs['steps']} coordination steps: Cassie, "
+        f"quadrotor, door; {cs['frames']} frames = {cs['duration']:.0f} s), no rendering | "
+        f"{cs['fps']:.0f} frames/s = {cs['realtime']:.1f}x real time | > 1x |",
+        f"| collisions reported in case study 1 | {cs['collisions']} | 0 |",
         "",
         "## Details",
         "",
@@ -154,6 +185,9 @@ def main(quick: bool = False) -> str:
         f"| IK: worst CoM / foot / loop residual | {ik['com']:.1e} m / {ik['foot_p']:.1e} m, "
         f"{ik['foot_r']:.1e} rad / {ik['loop']:.1e} m |",
         f"| playback: worst IK residual over the walk | {pb['residual']:.1e} m |",
+        f"| case study 1: worst IK residual | {cs['residual']:.1e} m |",
+        f"| case study 1: planning its walk (path following, Algorithm 1 per step) | "
+        f"{cs['plan_seconds']:.1f} s |",
         f"| scene update + mj_forward + collision query alone | {pb['check_fps']:.0f} frames/s |",
         f"| playback rendered at 320x240 ({gl}) | "
         + (f"{pb['render_fps']:.1f} frames/s = {pb['render_realtime']:.2f}x real time |"
