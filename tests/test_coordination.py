@@ -282,3 +282,15 @@ def test_a_patrol_cut_off_by_what_sensing_finds_is_diagnosed() -> None:
     assert "l43" in d.message and d.span is not None and d.span.file == "cut.stride"
     assert d.span.line == next(i for i, ln in enumerate(text.splitlines(), 1)
                                if "task patrol homeC" in ln)
+
+
+def test_cli_output_is_byte_identical(tmp_path: Path) -> None:
+    outs = []
+    for k in range(2):
+        out = tmp_path / f"run{k}"
+        assert cli(["coordinate", str(EXAMPLES / "coop_case1.stride"), "--out", str(out),
+                    "--steps", "20", "--no-pictures", "-q"]) == 0
+        outs.append(out)
+    for name in ("events.txt", "run.json"):
+        assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name
+    assert "nodes" in (outs[0] / "timings.txt").read_text(encoding="utf-8")

@@ -116,7 +116,8 @@ class Run:
         return [s.agents[agent].cell for s in self.steps]
 
     def to_json(self) -> str:
-        """The run as JSON (cells as [col, row]; deterministic apart from synthesis times)."""
+        """The run as JSON (cells as [col, row]); wall times are left out, so the same mission
+        gives the same bytes (they are in :meth:`timings`)."""
         def enc(o: object) -> object:
             if isinstance(o, (set, frozenset)):
                 return sorted(enc(x) for x in o)  # type: ignore[type-var]
@@ -127,12 +128,22 @@ class Run:
             if isinstance(o, list):
                 return [enc(x) for x in o]
             return o
+        steps = []
+        for s in self.steps:
+            d = asdict(s)
+            for e in d["events"]:
+                del e["seconds"]
+            steps.append(enc(d))
         data = {"mission": self.mission, "method": self.method,
-                "agents": [a.name for a in self.team.agents],
-                "steps": [enc(asdict(s)) for s in self.steps],
-                "syntheses": [{"name": s.name, "nodes": s.nodes, "seconds": s.seconds}
-                              for s in self.syntheses]}
+                "agents": [a.name for a in self.team.agents], "steps": steps,
+                "syntheses": [{"name": s.name, "nodes": s.nodes} for s in self.syntheses]}
         return json.dumps(data, indent=1, sort_keys=True)
+
+    def timings(self) -> str:
+        """Wall time of every synthesis, one line each (seconds; differ from run to run)."""
+        return "".join(f"{s.name}: {s.nodes} nodes, {s.seconds:.3f} s ("
+                       + ", ".join(f"{k} {v:.3f}" for k, v in s.timings.items()) + ")\n"
+                       for s in self.syntheses)
 
 
 class Coordinator:

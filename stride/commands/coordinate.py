@@ -4,7 +4,8 @@ The mission's agents get per-agent controllers (synthesised, certified, emitted,
 in the actual environment (the map with its doors and uncertain regions) while synthesis
 assumed it free; violations are detected, resolved by a capable agent and the objectives
 replanned (thesis ch. 4, Figure 4.1).  Writes ``DIR/events.txt`` (the event log),
-``DIR/run.json`` (every step) and, unless ``--no-pictures``, one PNG per step, an animated GIF
+``DIR/run.json`` (every step; both byte-identical for the same mission), ``DIR/timings.txt``
+(every synthesis's wall time) and, unless ``--no-pictures``, one PNG per step, an animated GIF
 and a storyboard of the events.
 """
 
@@ -43,8 +44,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 def log_text(run: Run) -> str:
     lines = [f"# {run.mission}: {run.method}, {len(run.steps)} steps"]
     for e in run.events:
-        extra = f" ({e.seconds:.3f} s)" if e.seconds is not None else ""
-        lines.append(f"step {e.step:3d}  {e.kind:<11} {e.text}{extra}")
+        lines.append(f"step {e.step:3d}  {e.kind:<11} {e.text}")
     for agent in run.team.agents:
         lines.append(f"{agent.name}: " + " ".join(run.team.name_of(c)
                                                    for c in run.cells(agent.name)))
@@ -77,7 +77,8 @@ def run(args: argparse.Namespace) -> int:
     result = coordinate(team, args.steps, args.method, workdir=workdir, progress=progress)
     (args.out / "events.txt").write_text(log_text(result), encoding="utf-8")
     (args.out / "run.json").write_text(result.to_json() + "\n", encoding="utf-8")
-    written = [args.out / "events.txt", args.out / "run.json"]
+    (args.out / "timings.txt").write_text(result.timings(), encoding="utf-8")
+    written = [args.out / "events.txt", args.out / "run.json", args.out / "timings.txt"]
     if not args.no_pictures:
         from stride.runtime.coordination.render import write_run
 
