@@ -245,3 +245,25 @@ def test_resolved_by_several_cells() -> None:
     (r,) = t.resolvables
     assert r.cells == ((4, 2), (5, 1)) and r.actually == "wall" and r.capability == "sense"
     assert t.augmented(t.agent("a")) == {(4, 1)}
+
+
+def test_a_door_nobody_can_push_points_at_its_map_character() -> None:
+    text = ('mission t\nworld w {\n  map """\n    #####\n    #.D.#\n    #####\n  """\n'
+            "  legend { 'D': door }\n}\n"
+            "agent a : quadcopter {\n  start (1, 1)\n  task patrol (1, 1), (3, 1)\n}\n"
+            "agent b : biped {\n  start (3, 1)\n  task patrol (3, 1), (1, 1)\n}\n")
+    with pytest.raises(StrideError) as info:
+        lower(parse_mission(text, "m.stride"))
+    out = render_all(info.value.diagnostics)
+    assert re.search(r"^m\.stride:5:7: error: no agent can resolve 'door_2_1': none has the "
+                     r"capability 'push'", out, re.M), out
+    assert "hint: add 'capabilities push' to the agent that should resolve it" in out
+
+
+def test_the_other_agent_as_environment_keeps_the_verdict() -> None:
+    t = team("coop_case1")
+    quad = t.agent("quad")
+    for avoid, verdict in ((frozenset(), True), (t.augmented(quad), False)):
+        game = agent_game(t, "quad", avoid=avoid, others=True)
+        assert [v.name for v in game.env_vars] == ["cassie.x", "cassie.y"]
+        assert check(game, strategy=False).realizable is verdict

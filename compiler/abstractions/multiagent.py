@@ -257,12 +257,19 @@ def _resolvables(mission: Mission, grid: Grid, bag: DiagnosticBag) -> list[Resol
             cells = _default_cells(grid, c, kind)
             if not cells:
                 bag.error(f"the {kind} at {grid.describe(c)} has no free neighbour to be "
-                          "resolved from", grid.row_spans[c[1]])
+                          "resolved from", cell_span(grid, c))
                 continue
             out.append(Resolvable(f"{kind}_{c[0]}_{c[1]}", c, kind, DEFAULT_CAPABILITY[kind],
-                                  cells, (), "free", grid.row_spans[c[1]]))
+                                  cells, (), "free", cell_span(grid, c)))
     out.sort(key=lambda r: grid.index(r.cell))
     return out
+
+
+def cell_span(grid: Grid, cell: Cell) -> Span:
+    """The map character of ``cell`` (its row's span narrowed to one column)."""
+    row = grid.row_spans[cell[1]]
+    col = row.column + cell[0]
+    return Span(row.file, row.line, col, row.line, col)
 
 
 def _default_cells(grid: Grid, cell: Cell, kind: str) -> tuple[Cell, ...]:
@@ -368,7 +375,7 @@ def _agent_into(ctx: LoweringContext, team: Team, agent: TeamAgent, patrol: Patr
             ctx.sys_safety(f, grid.row_spans[row],
                            f"{a} never enters a wall of row {row} (O, eq. 4.1)")
     for c in sorted(avoid, key=grid.index):
-        span = next((r.span for r in team.resolvables if r.cell == c), grid.row_spans[c[1]])
+        span = next((r.span for r in team.resolvables if r.cell == c), cell_span(grid, c))
         ctx.sys_safety(ir.Not(_at(nxt, c)), span,
                        f"{a} never enters {team.name_of(c)} (eq. 4.3, known at runtime)")
     for c in grid.cells("stairs"):
