@@ -129,6 +129,8 @@ class AgentDecl:
     start: CellRef | None = None
     heading: Name | None = None
     sees: tuple[int, bool, Span] | None = None
+    sees_corners: Span | None = None
+    """``sees … blocked by wall corners``: no sight line past a wall's corner (strict rule)."""
     capabilities: tuple[Name, ...] = ()
     keyframes: Name | None = None
     tasks: tuple[TaskDecl, ...] = ()

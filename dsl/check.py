@@ -88,6 +88,8 @@ class Agent:
     sees: tuple[int, bool, Span] | None = None
     capabilities: tuple[str, ...] = ()
     keyframes: str | None = None
+    sees_corners: bool = False
+    """Sight lines through a wall's corner are blocked (visibility.py's "strict" rule)."""
 
 
 @dataclass(frozen=True)
@@ -472,7 +474,8 @@ class Checker:
         m.agents.append(Agent(ad.name.text, ad.kind.text, start, heading, ad.span,
                               ad.start.span, tuple(tasks), ad.formulas, ad.no_u_turns, ad.sees,
                               tuple(c.text for c in ad.capabilities),
-                              ad.keyframes.text if ad.keyframes else None))
+                              ad.keyframes.text if ad.keyframes else None,
+                              sees_corners=ad.sees_corners is not None))
 
     def _regions(self, m: Mission) -> None:
         decls = self.ast.regions

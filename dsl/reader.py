@@ -417,6 +417,8 @@ class Reader:
                             c.keyword("by")
                             c.keyword("wall", "walls")
                             blocked = True
+                            if c.optional("corners"):
+                                fields["sees_corners"] = node.span
                         fields["sees"] = (n, blocked, node.span)
                     case "capabilities":
                         caps.append(c.word("a capability (push, sense, fly, grab)"))

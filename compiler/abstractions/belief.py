@@ -41,8 +41,15 @@ tailgates one (o.seen′ → o′ ≠ r).  A hidden obstacle cannot be in r′ (
 r (adjacent free cells see each other), so these two guarantee that the robot never enters a
 cell the belief says may hold an obstacle; the belief matters because it bounds where a hidden
 obstacle can *reappear* — next to the robot or not (§3.4.1, Figure 3.8).  Assumption (a) reads
-stop → ¬(o.seen′ ∧ o′ = r); (c), "eventually leaves beyond K", reads □◇ (¬o.seen ∨ |o − r| > K):
-a hidden obstacle counts as out of the way, as the authors' □◇ st = 91 (their "not visible").
+stop → ¬(o.seen′ ∧ o′ = r); (c), "eventually leaves beyond K", reads
+
+    □◇ ( o.seen ∧ |o − r| > K  ∨  ¬o.seen ∧ ⋁_Q b_Q ∧ (some cell of Q hidden from r is beyond K) )
+
+— the obstacle is infinitely often *possibly* beyond K.  It is implied by the real assumption,
+since the belief always holds the true obstacle (sound), and it is where beliefs pay off: in
+the baseline every hidden cell is possible, so an obstacle lurking just out of sight behind a
+wall counts as gone, while a belief that it lurks there does not (§3.6.4, Figure 3.8).  (The
+authors' own specification assumes □◇ st = 91, "not visible", the weakest form.)
 """
 
 from __future__ import annotations
@@ -133,7 +140,8 @@ def layout(m: Mission, partition: Sequence[Iterable[int]] | None = None,
     radius, blocked, sees_span = agent.sees
     walls = _walls(grid)
     if blocked:
-        vis = visibility_table(walls, radius)
+        vis = visibility_table(walls, radius, corner="strict" if agent.sees_corners
+                               else "permissive")
     else:  # range only: the same table on a map without occluders, walls still unseen
         free = ~walls.ravel()
         vis = visibility_table(np.zeros_like(walls), radius) & free[:, None] & free[None, :]
@@ -277,6 +285,19 @@ def tables(world: BeliefWorld) -> Tables:
                   leave, can_hide)
 
 
+def far_from(world: BeliefWorld, k: int) -> dict[int, frozenset[int]]:
+    """Per region Q: the robot cells r from which a hidden obstacle believed in Q may be more
+    than ``k`` cells away (some cell of Q hidden from r is beyond k, Manhattan)."""
+    cols = world.cols
+    out: dict[int, frozenset[int]] = {}
+    for q in range(len(world.regions)):
+        out[q] = frozenset(
+            r for r in world.free()
+            if any(abs(c % cols - r % cols) + abs(c // cols - r // cols) > k
+                   for c in possible_cells(world, Belief(frozenset([q])), r)))
+    return out
+
+
 # -- the lowering ----------------------------------------------------------------------------
 
 def lower_belief(m: Mission, ctx: LoweringContext,
@@ -416,9 +437,13 @@ class _Lowering:
                 ob.avoids_stopped, f"{o} never collides with {lay.robot} standing still (§3.1 a)")
         if ob.leaves is not None:
             k, lspan = ob.leaves
-            ctx.env_liveness(ir.Or((ir.Not(seen), manhattan_beyond(cur, robot, k))), lspan,
-                             f"{o} is infinitely often hidden or more than {k} cell"
-                             f"{'s' if k != 1 else ''} away from {lay.robot} (§3.1 c)")
+            far = [ir.And((bits[q], self.cells(robot, cells)))
+                   for q, cells in sorted(far_from(world, k).items()) if cells]
+            ctx.env_liveness(ir.Or((ir.And((seen, manhattan_beyond(cur, robot, k))),
+                                    ir.And((ir.Not(seen), ir.disj(far))))), lspan,
+                             f"{o} is infinitely often possibly more than {k} cell"
+                             f"{'s' if k != 1 else ''} away from {lay.robot}: seen there, or "
+                             "hidden with such a cell in its belief (§3.1 c)")
         ctx.sys_safety(ir.Not(ir.And((seen2, ir.Compare("=", robot_next[0], nxt[0]),
                                       ir.Compare("=", robot_next[1], nxt[1])))),
                        ob.span, f"{lay.robot} never collides with a seen {o}")

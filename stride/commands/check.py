@@ -27,11 +27,18 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
                    help="also extract the explicit controller and report its size")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object (realizable, seconds, backend, statistics)")
+    p.add_argument("--refine", type=int, default=0, metavar="N",
+                   help="belief missions: when unrealizable, split the belief regions the "
+                        "counter-strategy exploits and solve again, up to N times (CEGAR, §3.4.1)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     progress = None if args.json else progress_printer(args)
+    if args.refine:
+        from stride.compiler.abstractions.refine import refine_command
+
+        return refine_command(args, progress)
     t0 = time.perf_counter()
     game = load(args.file)
     load_seconds = time.perf_counter() - t0
