@@ -98,6 +98,9 @@ def test_case1_without_resynthesis() -> None:
     assert [(a, c) for a, _, c, _ in events(r, "assign")] == [("cassie", 47)]
     assert [(a, o) for a, o, _, _ in events(r, "resolved")] == [("cassie", "door_8_3")]
     v, done = last_step(r, "violation"), last_step(r, "resolved")
+    asked = [s.t for s in r.steps if s.agents["cassie"].request == cell_l(t, 47)]
+    assert asked and asked[0] == v  # the request stands from the violation …
+    assert r.steps[asked[-1]].agents["cassie"].cell == cell_l(t, 47)  # … until she is there
     held = [s for s in r.steps if s.agents["quad"].held]
     assert held and all(s.agents["quad"].cell == cell_l(t, 46) for s in held)
     assert all(s.agents["quad"].action == "stop" for s in held)
@@ -187,6 +190,17 @@ def test_characterisation_only_in_the_actual_environment() -> None:
     actual.resolve(t.resolvables[0])
     assert characterise(actual, quad, cell_l(t, 46), "east", 4) is None
     assert actual.doors_open() == {"door_8_3"}
+
+
+def test_blocks_line_narrows_eq_4_3() -> None:
+    path = EXAMPLES / "coop_case2.stride"
+    text = path.read_text(encoding="utf-8").replace(
+        "  actually wall", "  blocks quadcopter\n  actually wall")
+    t = team_of(parse_mission(text, "narrow.stride"))
+    ledge = t.resolvables[0]
+    assert not ledge.blocks(t.agent("cassie"))  # a biped, not a listed kind
+    assert not ledge.blocks(t.agent("quad"))  # it can sense
+    assert t.augmented(t.agent("cassie")) == {cell_l(t, 60)}
 
 
 def test_violation_resolution_by_capability() -> None:

@@ -76,6 +76,9 @@ class AgentStep:
     scout: bool
     objective: Patrol
     held: bool = False
+    """Algorithm 3: the agent stands still for an obstacle being resolved (``p.hold``)."""
+    request: Cell | None = None
+    """Algorithm 3: the cell the agent is asked to visit (``p.assist``)."""
 
 
 @dataclass(frozen=True)
@@ -319,10 +322,11 @@ class Coordinator:
             views[a] = view
             actions[a] = view.action
         objectives = self._objectives()
+        tr = self.assignable
         record = Step(self.t, {a: AgentStep(views[a].cell, actions[a], views[a].heading,
                                             views[a].scout, objectives[a],
-                                            self.assignable is not None
-                                            and a in self.assignable.hold)
+                                            tr is not None and a in tr.hold,
+                                            None if tr is None else tr.assist.get(a))
                                for a in views},
                       tuple(self._events), self.actual.doors_open(),
                       frozenset(self.known), dict(self.actual.resolved), self._beliefs())

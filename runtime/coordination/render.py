@@ -5,7 +5,8 @@ doors brown (a closed door filled, an open one outlined), uncertain regions yell
 met yet, ``!`` met and waiting to be sensed; once sensed green if traversable, dark red with a
 cross if not).  Cassie (or any agent that sees) is a disc with a tick for its heading, the
 quadcopter a diamond drawn above the cell's centre (it flies above, §4.2); each agent's current
-patrol targets carry its colour and the letters A/B, its recent cells a trail.  Cells where a
+patrol targets carry its colour and the letters A/B (a runtime-assigned goal of Algorithm 3 a
+frame in its colour), its recent cells a trail.  Cells where a
 seeing agent believes a hidden agent may be are tinted in that agent's colour.  The banner holds
 the step and the method, the band below the map the step's events (the last ones stay for a few
 frames).  :func:`write_run` writes ``<name>_000.png`` …, the animated ``<name>.gif`` and
@@ -94,6 +95,9 @@ def frame(run: Run, t: int, recent: Sequence[Event] = ()) -> Image.Image:
         for letter, c, dx in (("A", goal.a, 0), ("B", goal.b, 12)):
             x0, y0, _, _ = _box(c)
             draw.text((x0 + 2 + dx, y0 + 1 + 12 * i), letter, fill=colour[agent.name])
+        asked = step.agents[agent.name].request
+        if asked is not None:  # Algorithm 3's runtime-assigned goal
+            draw.rectangle(_box(asked, 1), outline=colour[agent.name], width=3)
     for agent in team.agents:
         trail = [s.agents[agent.name].cell for s in run.steps[max(0, t - _TRAIL):t]]
         for c in trail:
