@@ -43,6 +43,8 @@ SWING_LIFT = 0.07
 MAX_FOOT_SPREAD = 0.45
 """Path following: the lateral distance (m) between consecutive footholds beyond which a step
 is penalised (Cassie's hips are 0.27 m apart; the planner's nominal gait spreads 0.4 m)."""
+LOOKAHEAD = 0.6
+"""Path following: how far ahead along the path (m) the walk steers for."""
 NOMINAL_V_APEX = 0.45
 """Path following: the apex velocity (m/s) the walk starts at and keeps near."""
 FOLLOW_LENGTHS = (0.21, 0.31, 0.38, 0.47)
@@ -281,6 +283,43 @@ def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
+class _Polyline:
+    """A path through points, by arc length."""
+
+    def __init__(self, points: Sequence[tuple[float, float]]) -> None:
+        self.p = np.array(points, dtype=float).reshape(-1, 2)
+        seg = np.diff(self.p, axis=0)
+        self.len = np.linalg.norm(seg, axis=1)
+        self.s = np.concatenate([[0.0], np.cumsum(self.len)])
+
+    @property
+    def total(self) -> float:
+        return float(self.s[-1])
+
+    def at(self, s: float) -> np.ndarray:
+        s = min(max(s, 0.0), self.total)
+        k = min(int(np.searchsorted(self.s, s, side="right")) - 1, len(self.len) - 1)
+        if k < 0 or self.len[k] == 0:
+            return np.asarray(self.p[max(k, 0)], dtype=float)
+        u = (s - self.s[k]) / self.len[k]
+        return np.asarray(self.p[k] + u * (self.p[k + 1] - self.p[k]), dtype=float)
+
+    def project(self, x: np.ndarray, s_min: float, window: float) -> float:
+        """Arc length of the point of the path nearest ``x`` within ``[s_min, s_min + window]``."""
+        best, best_d = s_min, math.inf
+        for k in range(len(self.len)):
+            lo, hi = self.s[k], self.s[k + 1]
+            if hi < s_min or lo > s_min + window or self.len[k] == 0:
+                continue
+            d = self.p[k + 1] - self.p[k]
+            u = float(np.clip((x - self.p[k]) @ d / (self.len[k] ** 2), 0.0, 1.0))
+            s = float(np.clip(lo + u * self.len[k], s_min, s_min + window))
+            dist = float(np.linalg.norm(self.at(s) - x))
+            if dist < best_d:
+                best, best_d = s, dist
+        return best
+
+
 def follow_path(
     waypoints: Sequence[tuple[float, float]],
     *,
@@ -289,46 +328,60 @@ def follow_path(
     fps: float = 30.0,
     ground: Ground | None = None,
     obstacles: Obstacles | None = None,
-    reach: float = 0.8,
+    lookahead: float = LOOKAHEAD,
     final_reach: float = 0.25,
     max_steps: int = 400,
     params: KeyframeParams = TABLE_3_2,
 ) -> tuple[list[SceneFrame], list[float]]:
-    """Walk through ``waypoints`` (world x, y) from the apex at ``start`` heading ``heading``:
-    a waypoint counts as passed
-    within ``reach`` of it (``final_reach`` for the last, where the walk ends). Each step is
-    the safe one (Algorithm 1's criteria) among all of Table 3.2's step lengths and heading
-    changes whose next apex is nearest the waypoint, heading toward it. Returns the
+    """Walk along the straight path from ``start`` through ``waypoints`` (world x, y), from the
+    apex at ``start`` heading ``heading``, by pure pursuit: each step is the safe one
+    (Algorithm 1's criteria) among Table 3.2's heading changes and :data:`FOLLOW_LENGTHS`
+    whose next apex heads best for the path point ``lookahead`` metres beyond the CoM's
+    projection on the path, with a regular gait (see the scoring). A waypoint is passed when
+    the projection passes it; the walk ends within ``final_reach`` of the last. Returns the
     frames and the time each waypoint was passed."""
     lengths = sorted(set(FOLLOW_LENGTHS) & set(params.step_lengths)) or sorted(params.step_lengths)
+    path = _Polyline([start, *waypoints])
+    marks = path.s[1:]
     passed: list[int] = []
+    progress_s = [0.0]
 
     def choose(k: int, origin: np.ndarray, theta: float) -> list[tuple[float, float]]:
-        while len(passed) < len(waypoints):
-            last = len(passed) == len(waypoints) - 1
-            if math.dist(origin, waypoints[len(passed)]) >= (final_reach if last else reach):
-                break
+        s = path.project(origin, progress_s[0], 2.0)
+        progress_s[0] = s
+        while len(passed) < len(marks) - 1 and s >= marks[len(passed)] - 1e-9:
             passed.append(k)
-        if len(passed) == len(waypoints) or k >= max_steps:
+        near_end = s >= path.total - max(lookahead, final_reach)
+        if (near_end and math.dist(origin, path.p[-1]) < final_reach) or k >= max_steps:
+            while len(passed) < len(marks):
+                passed.append(k)
             return []
         return [(d, h) for h in params.headings for d in lengths]
 
     def score(nxt: np.ndarray, step: _Step, dec: KeyframeDecision) -> float:
-        target = waypoints[min(len(passed), len(waypoints) - 1)]
         mid = 0.5 * (step.origin + nxt)  # the sway-free path between two apexes
+        s = path.project(mid, progress_s[0], 2.0)
+        target = path.at(s + lookahead)
+        off = float(np.linalg.norm(path.at(s) - mid))  # distance from the path
         err = abs(_wrap(math.atan2(target[1] - mid[1], target[0] - mid[0]) - step.theta))
+        if s + lookahead >= path.total:  # the end in sight: head for it, no farther
+            err = abs(_wrap(math.atan2(path.p[-1][1] - mid[1], path.p[-1][0] - mid[0])
+                            - step.theta))
         # keep the gait regular: Δy2 near its nominal value (a foot under the CoM cannot
         # steer, Proposition 2.1.3) and the apex velocity mid-range
         sway = abs(abs(dec.delta_y2_n) - params.delta_y2_d)
         pace = abs(dec.v_apex_opt - NOMINAL_V_APEX)
-        progress = min(step.d, math.dist(mid, target)) * math.cos(err)
+        ahead = min(step.d, path.total - progress_s[0]) * math.cos(err)
         # footholds Cassie's legs can span: the new foot not too far beside the stance foot
         wide = max(0.0, abs(step.y_foot_n - step.y_foot_c) - MAX_FOOT_SPREAD)
-        return err + 5.0 * sway + 1.0 * pace - 0.5 * progress + 20.0 * wide
+        # and on alternate sides: the next stance foot on the other side of the CoM (else the
+        # feet cross: Δy2 changes sign every step)
+        crossed = 100.0 if (-step.y_foot_c) * dec.delta_y2_n >= 0 else 0.0
+        return err + 2.0 * off + 5.0 * sway + 1.0 * pace - 0.5 * ahead + 20.0 * wide + crossed
 
     plan = _plan(choose, start, heading, NOMINAL_V_APEX, params.delta_y1_d, params.delta_y2_d,
                  params, score, waypoint_offset=params.delta_y1_d)
-    while len(passed) < len(waypoints):  # ran out of steps (max_steps)
+    while len(passed) < len(marks):
         passed.append(len(plan))
     frames = _sample(plan, fps, ground, obstacles, params)
     end = plan[-1].t0 + plan[-1].t1 + plan[-1].t2 if plan else 0.0
