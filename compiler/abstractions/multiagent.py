@@ -32,7 +32,8 @@ from the current state with new objectives (Algorithm 2).
 another agent's cell: in p's game the other agents are environment that cannot affect the
 winning region.  Carried as input variables (``others=True``: each moves at most one cell per
 step and stays off the walls) they multiply the explicit controller by the cells they can be in
-(measured on the 13×7 map: 42 → 2,630 nodes, 0.04 s → 5 s per synthesis), so by default they
+(Cassie's game of case study 1: 34 → 1,391 nodes, 0.08 s → 2.6 s per synthesis,
+``benchmarks/reports/coordination.md``), so by default they
 are left out and the agents interact through the coordination layer only; the runtime keeps
 Cassie's belief of the quadcopter with ``runtime.belief`` (``stride.runtime.coordination``).
 
