@@ -308,3 +308,37 @@ def test_cli_output_is_byte_identical(tmp_path: Path) -> None:
     for name in ("events.txt", "run.json"):
         assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name
     assert "nodes" in (outs[0] / "timings.txt").read_text(encoding="utf-8")
+
+
+OTHER_MAPS = {
+    # the authors' other Cooperation maps (benchmarks/thesis-specs/maps): a door between the
+    # left room and the rest, met by the quadcopter; an uncertain doorway met by Cassie
+    "flipped": ("#############\n    #...#.......#\n    #...#.......#\n    #...D...#...#\n"
+                "    #...#.......#\n    #...#.......#\n    #############", "'D': door",
+                "l66", "l70", "l14", "l24", "quad", 43),
+    "q": ("#############\n    #.......#...#\n    #.......#...#\n    #...#...S...#\n"
+          "    #.......#...#\n    #.......#...#\n    #############", "'S': uncertain",
+          "l14", "l24", "l66", "l72", "cassie", 47),
+}
+
+
+@pytest.mark.parametrize("name", sorted(OTHER_MAPS))
+def test_other_maps_of_the_authors(name: str) -> None:
+    """Nothing above is specific to the three example files: on two more maps the obstacle is
+    met, resolved by the agent with c_r, and both patrols go on."""
+    rows, legend, home_c, away_c, home_q, away_q, blocked, at = OTHER_MAPS[name]
+    text = (f'mission other_{name}\nworld w {{\n  map """\n    {rows}\n  """\n'
+            f"  legend {{ {legend} }}\n}}\n"
+            f"agent cassie : biped {{\n  start {home_c} heading east\n  no uturns\n"
+            f"  capabilities push\n  task patrol {home_c}, {away_c}\n}}\n"
+            f"agent quad : quadcopter {{\n  start {home_q}\n  capabilities fly, sense\n"
+            f"  task patrol {home_q}, {away_q}\n}}\n")
+    t = team_of(parse_mission(text, f"{name}.stride"))
+    r = coordinate(t, HORIZON)
+    ((agent, _, cell, _),) = events(r, "violation")
+    assert (agent, cell) == (blocked, at)
+    helper = "cassie" if blocked == "quad" else "quad"
+    assert [a for a, _, _, _ in events(r, "resolved")] == [helper]
+    done = last_step(r, "restored")
+    assert fulfils_patrol(r, "quad", done + 1) and fulfils_patrol(r, "cassie", done + 1)
+    assert cell_l(t, at) in r.cells(blocked)[done:]
