@@ -85,3 +85,60 @@ def test_case_study_1_door_is_pushed_open_and_nothing_collides() -> None:
     door = ms.cell_center(m, (8, 3))
     inside = [f.t for f in frames if abs(f.com[0] - door[0]) < 0.3 and abs(f.com[1] - door[1]) < 1]
     assert inside and min(inside) > doors[0].t
+
+
+PICKUP = '''mission small_pickup
+world hall {
+  cell 2.7 m
+  map """
+    #######
+    #.....#
+    #.#.#.#
+    #.....#
+    #######
+  """
+}
+place a = (1, 1)
+place b = (5, 3)
+obstacle rover {
+  start (3, 3)
+  moves 1
+  avoids stopped robot
+  eventually leaves beyond 2 cells
+}
+agent cassie : biped {
+  start a heading east
+  task visit a then b forever
+}
+'''
+
+
+def test_turning_on_the_spot_keeps_the_com_and_ends_at_the_heading() -> None:
+    stand = runs._initial_stand(parse_mission(ROOMS, "rooms.stride"), 4.05, 9.45, 0.0)
+    frames = runs.turn_in_place(stand, math.pi / 2, 10.0, 0.0)
+    assert frames[-1].heading == pytest.approx(math.pi / 2)
+    assert all(f.com == stand.com for f in frames)
+    left, right = frames[-1].feet["left"], frames[-1].feet["right"]
+    assert left[0] == pytest.approx(4.05 - 0.1305) and right[0] == pytest.approx(4.05 + 0.1305)
+    assert left[2] == right[2] == 0.0
+    report = playback.play(parse_mission(ROOMS, "rooms.stride"), frames)
+    assert report.ik_residual_max < IK_BOUND and report.collisions == []
+
+
+def test_a_certified_controller_run_is_walked_around_the_obstacle(tmp_path: Path) -> None:
+    from stride.compiler.emit.build import compile_result
+    from stride.compiler.emit.render import Provenance
+    from stride.compiler.pipeline import check, load
+
+    source = tmp_path / "small_pickup.stride"
+    source.write_text(PICKUP)
+    machine = compile_result(check(load(source), strategy=True), "small_pickup",
+                             Provenance(source=str(source))).machine
+    m = parse_mission(PICKUP, str(source))
+    cells, obstacles = runs.machine_run(m, machine, 16, seed=1)
+    assert len(cells["cassie"]) == len(obstacles["rover"]) == 16
+    assert all(c != o for c, o in zip(cells["cassie"], obstacles["rover"], strict=True))
+    frames = runs.cells_frames(m, cells, obstacles=obstacles, fps=8.0)
+    assert {tuple(f.obstacles) for f in frames} == {("rover",)}
+    report = playback.play(m, frames)
+    assert report.collisions == [] and report.ik_residual_max < IK_BOUND

@@ -7,7 +7,8 @@ ffmpeg is missing), at a low resolution that software OpenGL renders in well und
 frame, and refuses to write a video of a run that collides. :func:`walk_video` is the demo's:
 Cassie walking from its start cell along its heading on a mission's map, as far as the map
 lets it (phase-space plan, :mod:`~stride.runtime.robots.walk`); :func:`coordination_video` a
-multi-agent mission run by the coordination layer (case study 1 by default).
+multi-agent mission run by the coordination layer (case study 1 by default);
+:func:`navigation_video` a certified navigation controller's run (the CDC pick-up by default).
 """
 
 from __future__ import annotations
@@ -162,6 +163,44 @@ def coordination_video(
     mission = parse_mission(path.read_text(encoding="utf-8"), str(path))
     run = coordinate(team_of(mission), steps)
     frames = run_frames(mission, run, fps=fps)
+    video, _ = scene_video(mission, frames, Path(out_dir) / f"{mission.name}.mp4", fps=fps,
+                           width=width, height=height, progress=progress, speed=speed)
+    return video
+
+
+def navigation_video(
+    out_dir: str | Path,
+    mission_path: str | Path = DEFAULT_MISSION,
+    *,
+    machine: object | None = None,
+    steps: int = 30,
+    seed: int = 0,
+    fps: float = 10.0,
+    speed: float = 4.0,
+    width: int = 320,
+    height: int = 240,
+    progress: Callable[[int, int], None] | None = None,
+) -> Path:
+    """A video of a mission's certified navigation controller at work (default: the CDC
+    pick-up and drop-off): ``steps`` moves of a random run of its machine (``seed``; the
+    obstacle's moves are the environment's, chosen among those the game allows), Cassie
+    walking them and the obstacle driving, ``speed`` times faster than real time, as
+    ``out_dir/<mission>.mp4``. ``machine`` is the compiled controller's machine
+    (:attr:`stride.compiler.emit.build.Compiled.machine`); without it the mission is compiled
+    here (tens of seconds for the CDC map)."""
+    from stride.runtime.robots.runs import cells_frames, machine_run
+
+    path = Path(mission_path)
+    mission = parse_mission(path.read_text(encoding="utf-8"), str(path))
+    if machine is None:
+        from stride.compiler.emit.build import compile_result
+        from stride.compiler.emit.render import Provenance
+        from stride.compiler.pipeline import check, load
+
+        result = check(load(path), strategy=True)
+        machine = compile_result(result, mission.name, Provenance(source=str(path))).machine
+    cells, obstacles = machine_run(mission, machine, steps, seed=seed)
+    frames = cells_frames(mission, cells, obstacles=obstacles, fps=fps)
     video, _ = scene_video(mission, frames, Path(out_dir) / f"{mission.name}.mp4", fps=fps,
                            width=width, height=height, progress=progress, speed=speed)
     return video
