@@ -17,7 +17,10 @@ from stride.runtime.robots import mission_scene as ms
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.stride"))
-MAPS = [p for p in EXAMPLES if re.search(r"^world ", p.read_text(), re.M)]
+MAPS = [  # worlds with a cell size, in metres
+    p for p in EXAMPLES
+    if re.search(r"^world ", p.read_text(), re.M) and re.search(r"^\s*cell ", p.read_text(), re.M)
+]
 
 STAIRS = '''mission stairs_and_door
 world two_floors {
@@ -55,6 +58,10 @@ def test_every_example_mission_builds(path: Path) -> None:
     m = parse_mission(path.read_text(), str(path))
     if m.grid is None:  # a game without a world: nothing to simulate, and it says so
         with pytest.raises(StrideError, match="has no world to simulate"):
+            ms.build_mission_scene(m)
+        return
+    if m.grid.cell_size is None:  # a map without metres: said so, with the fix
+        with pytest.raises(StrideError, match="has no cell size"):
             ms.build_mission_scene(m)
         return
     built = ms.build_mission_scene(m)
