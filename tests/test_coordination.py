@@ -342,3 +342,17 @@ def test_other_maps_of_the_authors(name: str) -> None:
     done = last_step(r, "restored")
     assert fulfils_patrol(r, "quad", done + 1) and fulfils_patrol(r, "cassie", done + 1)
     assert cell_l(t, at) in r.cells(blocked)[done:]
+
+
+def test_a_door_pushed_open_on_the_way_asks_nothing() -> None:
+    """Cassie's own patrol crosses the door: she opens it in passing, so the quadcopter later
+    flies through without a violation and nothing is resynthesised."""
+    path = EXAMPLES / "coop_case1.stride"
+    text = path.read_text(encoding="utf-8").replace("place awayC = l72", "place awayC = l50")
+    text = text.replace("place homeC = l14", "place homeC = l33")  # Cassie gets there first
+    r = coordinate(team_of(parse_mission(text, "passing.stride")), 40)
+    assert not events(r, "violation") and len(events(r, "resynthesis")) == 1
+    ((agent, obstacle, cell, text_),) = events(r, "resolved")
+    assert (agent, obstacle, cell) == ("cassie", "door_8_3", 47) and "on its way" in text_
+    t = r.team
+    assert t.grid.cell_of(47) in r.cells("quad")  # the quadcopter flew through it later

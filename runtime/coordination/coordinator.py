@@ -230,7 +230,10 @@ class Coordinator:
         return self.assumed.passable(agent, cell) and cell not in self._avoid(agent)
 
     def _resolve(self) -> None:
-        """An obstacle met before is resolved by a capable agent standing in L_r."""
+        """An obstacle met before is resolved by a capable agent standing in L_r; one nobody
+        has met is resolved only by a capable agent walking into it (Cassie pushing a door
+        open on her way), which asks nothing of the task replanner."""
+        self._in_passing()
         for r in sorted(self.known.values(), key=lambda r: self.team.grid.index(r.cell)):
             by = next((a for a in self.team.agents if r.capability in a.capabilities
                        and self.cells[a.name] in r.cells), None)
@@ -251,6 +254,18 @@ class Coordinator:
             else:
                 assert self.assignable is not None
                 self.assignable.on_resolved(r, outcome)
+
+    def _in_passing(self) -> None:
+        for r in self.actual.standing():
+            if r.name in self.known or r.actually != "free" or r.cell not in r.cells:
+                continue
+            by = next((a for a in self.team.agents if r.capability in a.capabilities
+                       and self.cells[a.name] == r.cell), None)
+            if by is not None:
+                self.actual.resolve(r)
+                self._event("resolved", by.name, f"{by.name} resolves {r.name} at "
+                            f"{self.team.name_of(r.cell)} by '{r.capability}' on its way "
+                            "(nobody had met it)", cell=r.cell, obstacle=r.name)
 
     def _describe(self, objectives: Objectives) -> str:
         n = self.team.name_of
