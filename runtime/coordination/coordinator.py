@@ -7,8 +7,9 @@ automaton for a safe action (:mod:`.replanning`), the **VR** block finds a capab
 resynthesis with a stack, or Algorithm 3, runtime-assignable goals).  Then every agent takes its
 action in the actual environment (a move into a cell it may not stand in is a bug and raises),
 the agents that see keep a belief of the others (``runtime.belief``), and an obstacle is
-resolved once an agent with c_r stands in a cell of L_r (only obstacles already met: an
-obstacle nobody has met is unknown to the whole team).
+resolved once an agent with c_r stands in a cell of L_r (only obstacles already met, but
+for a door a capable agent walks into on its own way: it pushes it open, and no request
+or resynthesis follows).
 
 *Timing.*  Resynthesis starts at the beginning of the step after the violation (the blocked
 agent takes its replanned safe action meanwhile) or at once after a resolution; resynthesised
