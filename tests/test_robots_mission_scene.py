@@ -79,6 +79,12 @@ def test_every_example_mission_builds(path: Path) -> None:
     assert model.neq == 4 * len(bipeds)
     for obstacle in m.obstacles:
         assert model.body(f"obstacle/{obstacle.name}").mocapid[0] >= 0
+    for place in m.places.values():  # drawn on the floor, never touched
+        if m.grid.kind(place.cell) != "wall":
+            marker = model.geom(f"marker/{place.name}")
+            assert model.geom_contype[marker.id] == model.geom_conaffinity[marker.id] == 0
+            assert model.geom_pos[marker.id][:2] == pytest.approx(
+                ms.cell_center(m, place.cell)[:2])
 
 
 def test_cell_center_world_frame() -> None:

@@ -50,6 +50,9 @@ OBSTACLE_RADIUS = 0.3
 OBSTACLE_HEIGHT = 0.45
 """Moving obstacles are mobile robots: 0.6 m across, 0.45 m tall."""
 DOOR_THICKNESS = 0.06
+MARKER_COLOURS = ((0.2, 0.7, 0.3, 1.0), (0.95, 0.65, 0.1, 1.0), (0.3, 0.5, 0.9, 1.0),
+                  (0.8, 0.3, 0.7, 1.0))
+"""Places are drawn as 1.2 m squares on the floor in these colours (visual only)."""
 HEADINGS = {"east": 0.0, "north": math.pi / 2, "west": math.pi, "south": -math.pi / 2}
 
 def _grid(mission: Mission) -> tuple[Grid, float]:
@@ -294,7 +297,15 @@ def mission_geometry(mission: Mission) -> tuple[SceneGeometry, dict[str, list[tu
         elif a.kind == "quadcopter":
             pose = transform(yaw_matrix(yaw), (x, y, z + QUAD_ALTITUDE))
             agents.append(Agent(a.name, quadrotor.quadrotor_tree(), pose=pose))
+    markers = []
+    for k, place in enumerate(sorted(mission.places.values(), key=lambda p: p.name)):
+        if grid.contains(place.cell) and grid.kind(place.cell) != "wall":
+            px, py, pz = cell_center(mission, place.cell)
+            top = ground_at(mission, px, py)
+            markers.append(Box(place.name, (px, py, top + 0.004), (1.2, 1.2, 0.008),
+                               rgba=MARKER_COLOURS[k % len(MARKER_COLOURS)]))
     geometry = SceneGeometry(
+        markers=markers,
         floor_size=(grid.cols * size + 2.0, grid.rows * size + 2.0),
         floor_center=(grid.cols * size / 2, grid.rows * size / 2),
         walls=walls,

@@ -101,6 +101,8 @@ class SceneGeometry:
     obstacles: Sequence[MovingObstacle] = ()
     agents: Sequence[Agent] = ()
     timestep: float = 0.002
+    markers: Sequence[Box] = ()
+    """Visual-only boxes (places on the floor): drawn, never in contact."""
 
 
 @dataclass(frozen=True)
@@ -186,19 +188,21 @@ def _static_box(
     yaw: float,
     rgba: Sequence[float],
     conaffinity: int,
+    contype: int = WORLD_BIT,
 ) -> None:
     geom = body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX)
     geom.pos = list(center)
     geom.quat = quat_wxyz(yaw_matrix(yaw))
     geom.size = [s / 2 for s in size]
     geom.rgba = list(rgba)
-    geom.contype, geom.conaffinity = WORLD_BIT, conaffinity
+    geom.contype, geom.conaffinity = contype, conaffinity
 
 
 def _check(geometry: SceneGeometry) -> None:
     names: set[str] = set()
     for kind, items in (
         ("wall", geometry.walls),
+        ("marker", geometry.markers),
         ("stair", geometry.stairs),
         ("door", geometry.doors),
         ("obstacle", geometry.obstacles),
@@ -260,6 +264,9 @@ def build_scene(geometry: SceneGeometry) -> Scene:
         _static_box(
             world, f"wall/{wall.name}", wall.center, wall.size, wall.yaw, wall.rgba, agent_bits
         )
+    for marker in geometry.markers:
+        _static_box(world, f"marker/{marker.name}", marker.center, marker.size, marker.yaw,
+                    marker.rgba, 0, contype=0)
     for stair in geometry.stairs:
         _static_box(
             world,
