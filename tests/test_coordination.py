@@ -303,9 +303,10 @@ def test_cli_output_is_byte_identical(tmp_path: Path) -> None:
     for k in range(2):
         out = tmp_path / f"run{k}"
         assert cli(["coordinate", str(EXAMPLES / "coop_case1.stride"), "--out", str(out),
-                    "--steps", "20", "--no-pictures", "-q"]) == 0
+                    "--steps", "14", "-q"]) == 0
         outs.append(out)
-    for name in ("events.txt", "run.json"):
+    for name in ("events.txt", "run.json", "coop_case1.gif", "coop_case1_story.png",
+                 "coop_case1_011.png"):
         assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name
     assert "nodes" in (outs[0] / "timings.txt").read_text(encoding="utf-8")
 
