@@ -62,6 +62,7 @@ def test_playback_of_a_walk_poses_cassie_and_is_clear(cdc: tuple[Mission, ms.Mis
     report = playback.play(m, frames, scene=built, progress=lambda i, n: progress.append((i, n)))
     assert report.frames == len(frames) and len(report.ik_residuals) == len(frames)
     assert report.ik_residual_max < IK_BOUND
+    assert report.loop_error_mujoco < IK_BOUND  # MuJoCo's connect equalities agree
     assert report.collisions == []
     assert report.realtime_factor > 0 and report.video_path is None
     assert progress[0] == (1, len(frames)) and progress[-1] == (len(frames), len(frames))
@@ -208,3 +209,31 @@ def test_a_colliding_run_gets_no_video(
     video, report = videos.scene_video(m, [frame, replace(frame, t=0.1)], tmp_path / "ok.mp4",
                                        width=64, height=48, scene=built)
     assert video.exists() and video.stat().st_size > 0 and report.collisions == []
+
+
+STAIRS = '''mission up
+world two_floors {
+  cell 2 m
+  legend { '/': stairs(up 0.2 m)  'u': free(height 0.4 m) }
+  map """
+    #########
+    #../uuuu#
+    #########
+  """
+}
+agent cassie : biped {
+  start (1, 1) heading east
+}
+'''
+
+
+def test_cassie_walks_up_the_stairs_on_their_treads() -> None:
+    m = parse_mission(STAIRS, "up.stride")
+    frames = videos.walk_on_map(m, fps=10.0, max_steps=16)
+    planted = {f.feet[f.stance] for f in frames}
+    assert all(p[2] == pytest.approx(ms.ground_at(m, p[0], p[1])) for p in planted)
+    assert max(p[2] for p in planted) == pytest.approx(0.4)  # it reaches the upper floor
+    assert frames[-1].com[2] == pytest.approx(0.4 + walk.COM_HEIGHT)
+    report = playback.play(m, frames)
+    assert report.ik_residual_max < IK_BOUND and report.loop_error_mujoco < IK_BOUND
+    assert report.collisions == []

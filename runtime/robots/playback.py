@@ -86,6 +86,9 @@ class PlaybackReport:
     video_path: Path | None = None
     ik_residuals: tuple[float, ...] = ()
     """Each frame's IK residual (empty when the mission has no biped)."""
+    loop_error_mujoco: float = 0.0
+    """Worst violation of Cassie's loop closures (MuJoCo's connect equalities, metres) over
+    all frames: the IK's loop residual checked independently in MuJoCo."""
 
 
 class _Poser:
@@ -224,6 +227,7 @@ def play(
     cam: Camera | None = None
     collisions: list[Collision] = []
     residuals: list[float] = []
+    loops_mujoco = 0.0
     opened: dict[str, float] = {}
     quad_yaw = 0.0
     last_quad: tuple[float, float, float] | None = None
@@ -252,6 +256,10 @@ def play(
                     sc.set_door(data, leaf, share * angle)
             mujoco.mj_forward(model, data)
             collisions += [Collision(i, c.geom, c.other, c.depth) for c in sc.collisions(data)]
+            equality = data.efc_type[: data.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+            if equality.any():  # Cassie's loops, as MuJoCo's connect equalities see them
+                loops_mujoco = max(loops_mujoco, float(np.abs(data.efc_pos[: data.nefc]
+                                                              [equality]).max()))
             if renderer is not None:
                 cam = (camera or follow_camera)(frame, cam)  # every frame: smooth at any speed
             if renderer is not None and out_dir is not None and i % max(1, render_every) == 0:
@@ -279,4 +287,5 @@ def play(
         ik_residual_max=max(residuals, default=0.0),
         video_path=video_path,
         ik_residuals=tuple(residuals),
+        loop_error_mujoco=loops_mujoco,
     )
