@@ -13,7 +13,7 @@ never built.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from stride.compiler.bdd.protocol import Function, Manager, VarSet
 
@@ -29,6 +29,8 @@ class Clusters:
     """The quantified variables no cluster mentions (``None`` when there are none)."""
 
     def __post_init__(self) -> None:
+        if self._schedule:  # a copy made by :meth:`conjoin_first`
+            return
         supports = [self.mgr.support(p) & self.quantified for p in self.parts]
         later: set[int] = set()
         schedule: list[frozenset[int]] = [frozenset()] * len(self.parts)
@@ -55,6 +57,18 @@ class Clusters:
         for part in self.parts:
             f = f & self.mgr.restrict(part, assignment)
         return f
+
+    def conjoin_first(self, extra: Function) -> Clusters:
+        """The relation ρ ∧ ``extra``, with ``extra`` and-ed into the first cluster, for a
+        factor that many products share (the solver's per-ring ¬∃s′. ρs ∧ live).  Quantified
+        variables no cluster mentions are quantified with the first cluster's, so ``extra``
+        may mention any variable."""
+        mgr = self.mgr
+        schedule = list(self._schedule)
+        if self._first is not None:
+            schedule[0] = mgr.varset(schedule[0].vars | self._first.vars)
+        return replace(self, parts=[self.parts[0] & extra, *self.parts[1:]],
+                       _schedule=schedule, _first=None)
 
     def exists_and(self, target: Function) -> Function:
         """∃Q. (ρ ∧ target) by early quantification."""

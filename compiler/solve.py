@@ -23,6 +23,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from stride.compiler.bdd.protocol import Function
+from stride.compiler.cluster import Clusters
 from stride.compiler.encode import SymbolicGame
 from stride.compiler.ir import InitSemantics
 
@@ -34,6 +35,8 @@ class StrategyEntry:
     goal: int
     ring: int
     assumption: int
+    """The assumption i whose X fixpoint this is, or -1 for an attractor ring (the target is
+    then just (Gj ∧ Z′) ∨ Y′: every move makes progress)."""
     states: Function
     """Current states this entry covers first."""
     target: Function
@@ -45,6 +48,8 @@ class SolveStats:
     z_iterations: int = 0
     y_iterations: int = 0
     x_iterations: int = 0
+    attractor_rings: int = 0
+    """Y rings that grew by cpre(live) alone, without X fixpoints (counted in y_iterations)."""
     seconds: float = 0.0
     winning_nodes: int = 0
     peak_live_nodes: int = 0
@@ -133,6 +138,14 @@ def solve(
         z = reach
     entries: list[StrategyEntry] = []
     previous_x: dict[tuple[int, int, int], Function] = {}
+    # Which assumptions can leave the quantifiers (see the X step below): those that do not
+    # mention next-state system bits commute with ∃s′; those that mention no next-state bit
+    # at all also commute with ∃e′.
+    sys_next, env_next = sym.sys_next.vars, sym.env_next.vars
+    supports = [mgr.support(a) for a in assumptions]
+    free_of_sys_next = [not (sup & sys_next) for sup in supports]
+    free_of_next = [ok and not (sup & env_next) for ok, sup in zip(free_of_sys_next, supports,
+                                                                    strict=True)]
     while True:
         stats.z_iterations += 1
         z_start = z
@@ -140,36 +153,75 @@ def solve(
         for j, g in enumerate(goals):
             reach_goal = g & sym.prime(z)
             y = mgr.false
-            ring = 0
+            ring = 0  # rings of either kind, numbering the strategy entries
+            x_ring = 0  # rings that ran the X fixpoints, keying their warm starts
             covered = mgr.false
             while True:
                 stats.y_iterations += 1
                 live = reach_goal | sym.prime(y)
-                # ∃s′ distributes over ∨: the live part of every X step's target is the same
+                # ∃s′ distributes over ∨, so the live part of every X step's target is the
+                # same: cpre(live ∨ (¬Ji ∧ X′)) = ¬∃e′. (ρe ∧ ¬Lp ∧ ¬Stay) with
+                # Lp = ∃s′. (ρs ∧ live) computed once per ring, and ¬Lp and-ed into ρe once
                 live_pre = sym.sys_trans.exists_and(live)
-                new_y = mgr.false
+                escape = sym.env_trans.exists_and(~live_pre)  # ∃e′. (ρe ∧ ¬Lp)
+                # Attractor ring: cpre(live) = ¬escape is part of every X fixpoint of this
+                # ring, and y ∪ cpre(live) still lies below μY (the Kleene chain from ∅ may
+                # take any steps that stay below the next iterate).  While it grows Y, the X
+                # fixpoints — dozens of steps each — are not needed: one ring costs one cpre.
+                forced = ~escape & z
+                if (forced & ~y) != mgr.false:
+                    stats.attractor_rings += 1
+                    new_y = y | forced
+                    if strategy:
+                        fresh = forced & ~covered
+                        if fresh != mgr.false:
+                            record.append(StrategyEntry(j, ring, -1, fresh, live))
+                        covered = covered | forced
+                    ring += 1
+                    y = new_y
+                    if (z & ~y) == mgr.false:
+                        break
+                    continue
+                new_y = y
+                env_rel: Clusters | None = None
                 for i, a in enumerate(assumptions):
-                    # warm start: Z only shrinks, so last iteration's X for (j, ring, i) bounds
-                    # this one from above
-                    bound = previous_x.get((j, ring, i), z) & z
-                    x = bound
                     not_a = ~a
+                    if not_a == mgr.false:  # Ji = true: X = cpre(live), which adds nothing now
+                        continue
+                    if env_rel is None:
+                        env_rel = sym.env_trans.conjoin_first(~live_pre)
+                    # warm start: Z only shrinks, so last iteration's X for (j, x_ring, i)
+                    # bounds this one from above (the rings before it are monotone in Z)
+                    bound = previous_x.get((j, x_ring, i), z) & z
+                    x = bound
+                    # states where Ji holds and the environment can avoid live: never in X
+                    lost = a & escape if free_of_next[i] else None
                     while True:
                         stats.x_iterations += 1
-                        stay = sym.sys_trans.exists_and(not_a & sym.prime(x))
-                        new_x = ~sym.env_trans.exists_and(~(live_pre | stay)) & bound
+                        if free_of_sys_next[i]:
+                            # Stay = ∃s′. (ρs ∧ ¬Ji ∧ X′) = ¬Ji ∧ ∃s′. (ρs ∧ X′)
+                            succ = sym.sys_trans.exists_and(sym.prime(x))
+                            if lost is not None:
+                                # ∃e′. (ρe ∧ ¬Lp ∧ (Ji ∨ ¬S)) = (Ji ∧ ∃e′. ρe ∧ ¬Lp) ∨ …
+                                new_x = ~(lost | env_rel.exists_and(~succ)) & bound
+                            else:
+                                new_x = ~env_rel.exists_and(~(not_a & succ)) & bound
+                        else:
+                            stay = sym.sys_trans.exists_and(not_a & sym.prime(x))
+                            new_x = ~env_rel.exists_and(~stay) & bound
                         if new_x == x:
                             break
                         x = new_x
-                    previous_x[(j, ring, i)] = x
-                    target = live | (not_a & sym.prime(x))
+                    previous_x[(j, x_ring, i)] = x
                     if strategy:
                         fresh = x & ~covered
                         if fresh != mgr.false:
+                            target = live | (not_a & sym.prime(x))
                             record.append(StrategyEntry(j, ring, i, fresh, target))
                         covered = covered | x
                     new_y = new_y | x
                 ring += 1
+                x_ring += 1
                 # done when Y is a fixpoint, or already covers Z (more rings change nothing)
                 if new_y == y or (z & ~new_y) == mgr.false:
                     y = new_y
