@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import shutil
 import tempfile
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -173,10 +174,10 @@ def navigation_video(
     mission_path: str | Path = DEFAULT_MISSION,
     *,
     machine: object | None = None,
-    steps: int = 30,
+    steps: int = 20,
     seed: int = 0,
     fps: float = 10.0,
-    speed: float = 4.0,
+    speed: float = 5.0,
     width: int = 320,
     height: int = 240,
     progress: Callable[[int, int], None] | None = None,
@@ -204,3 +205,45 @@ def navigation_video(
     video, _ = scene_video(mission, frames, Path(out_dir) / f"{mission.name}.mp4", fps=fps,
                            width=width, height=height, progress=progress, speed=speed)
     return video
+
+
+def demo_videos(
+    out_dir: str | Path,
+    *,
+    pickup_machine: object | None = None,
+    log: Callable[[str], None] = print,
+) -> dict[str, Path | str]:
+    """The demo's videos in ``out_dir``: Cassie's walk on the CDC map, the certified CDC
+    pick-up controller at work (only with ``pickup_machine``, the compiled machine the demo
+    already has; compiling it here would take tens of seconds) and case study 1. Returns each
+    video's path, or the reason it was not made (no GL here, no machine); ``log`` reports
+    progress."""
+    from stride.runtime.robots.render import rendering_available
+
+    ok, why = rendering_available()
+    names = ("walk", "pickup", "case_study_1")
+    if not ok:
+        log(f"videos: skipped, no offscreen OpenGL ({why})")
+        return {name: f"no offscreen OpenGL: {why}" for name in names}
+    out: dict[str, Path | str] = {}
+
+    def bar(name: str) -> Callable[[int, int], None]:
+        def report(i: int, n: int) -> None:
+            if i == n or i % max(1, n // 4) == 0:
+                log(f"videos: {name} {i}/{n} frames")
+        return report
+
+    jobs: list[tuple[str, Callable[[], Path]]] = [
+        ("walk", lambda: walk_video(out_dir, progress=bar("walk"))),
+        ("case_study_1", lambda: coordination_video(out_dir, progress=bar("case study 1"))),
+    ]
+    if pickup_machine is not None:
+        jobs.insert(1, ("pickup", lambda: navigation_video(out_dir, machine=pickup_machine,
+                                                           progress=bar("pick-up"))))
+    else:
+        out["pickup"] = "no compiled pick-up controller was passed (pickup_machine)"
+    for name, job in jobs:
+        t0 = time.perf_counter()
+        out[name] = job()
+        log(f"videos: wrote {out[name]} in {time.perf_counter() - t0:.1f} s")
+    return out
