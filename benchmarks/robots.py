@@ -88,7 +88,7 @@ def _playback(repeats: int, steps: int) -> dict[str, float]:
     reports = [playback.play(mission, frames, scene=built) for _ in range(repeats)]
     # the same poses, checked alone: scene update + mj_forward + collision query per frame
     sc, data = built.scene, built.scene.make_data()
-    poser = playback._Poser()
+    poser = playback.CassiePoser()
     qs = [poser.pose(f, 0.0).q for f in frames]
     check_rates = []
     for _ in range(repeats):

@@ -48,7 +48,9 @@ class SceneFrame:
     t: float
     """Seconds since start."""
     com: tuple[float, float, float]
-    """Cassie's centre of mass."""
+    """Cassie's centre of mass. Its height is Cassie's, about 0.86 m above the ground when
+    walking (:data:`stride.runtime.robots.walk.COM_HEIGHT`), not the PIPM's apex height
+    ``h_apex`` = 0.985 m, which Cassie's legs cannot reach with the feet a step apart."""
     heading: float
     """Cassie's yaw (0 = east, counter-clockwise positive)."""
     stance: str
@@ -91,7 +93,7 @@ class PlaybackReport:
     all frames: the IK's loop residual checked independently in MuJoCo."""
 
 
-class _Poser:
+class CassiePoser:
     """Poses Cassie frame by frame by inverse kinematics, warm-started from the last frame.
 
     A planted foot keeps the yaw it landed with (so the stance foot does not twist while the
@@ -208,7 +210,7 @@ def play(
     _check_frames(frames, {o.name for o in mission.obstacles}, set(ms.doors))
     model, sc = ms.scene.model, ms.scene
     data = sc.make_data()
-    poser = _Poser() if ms.bipeds else None
+    poser = CassiePoser() if ms.bipeds else None
     renderer = None
     out_dir = None
     saved = (model.light_castshadow.copy(), int(model.vis.quality.offsamples))
