@@ -165,6 +165,9 @@ def test_malformed_frames_get_a_diagnostic(cdc: tuple[Mission, ms.MissionScene])
         playback.play(m, [replace(frame, obstacles={"ghost": (0.0, 0.0)})], scene=built)
     with pytest.raises(StrideError, match="before the previous frame"):
         playback.play(m, [replace(frame, t=1.0), frame], scene=built)
+    with pytest.raises(StrideError, match="CoM 0.98. m above her feet") as err:
+        playback.play(m, [replace(frame, com=(*frame.com[:2], 0.985))], scene=built)
+    assert "apex height h_apex" in (err.value.diagnostics[0].hint or "")
     with pytest.raises(StrideError, match="not finite"):
         playback.play(m, [replace(frame, com=(math.nan, 0.0, 0.8))], scene=built)
 

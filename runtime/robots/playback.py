@@ -163,6 +163,29 @@ def _check_frames(frames: Sequence[SceneFrame], obstacles: set[str], doors: set[
         ])
 
 
+COM_RANGE = (0.6, 0.93)
+"""Heights of Cassie's CoM above her feet (their mean height, m) that her legs can reach."""
+
+
+def _check_heights(mission: Mission, frames: Sequence[SceneFrame]) -> None:
+    for i, f in enumerate(frames):
+        if f.feet:
+            base = sum(p[2] for p in f.feet.values()) / len(f.feet)
+        else:
+            base = mission_scene.ground_at(mission, f.com[0], f.com[1])
+        h = f.com[2] - base
+        if not COM_RANGE[0] <= h <= COM_RANGE[1]:
+            hint = ("0.985 m is the PIPM's apex height h_apex, not Cassie's CoM: Cassie's CoM "
+                    "walks about 0.86 m above the ground (stride.runtime.robots.walk."
+                    "COM_HEIGHT)" if abs(h - 0.985) < 0.05 else
+                    "Cassie's CoM walks about 0.86 m above the ground "
+                    "(stride.runtime.robots.walk.COM_HEIGHT)")
+            raise StrideError(Diagnostic.error(
+                f"frame {i} (t = {f.t:.2f} s) puts Cassie's CoM {h:.3f} m above her feet at "
+                f"({f.com[0]:.2f}, {f.com[1]:.2f}); her legs reach {COM_RANGE[0]}–"
+                f"{COM_RANGE[1]} m", hint=hint))
+
+
 def follow_camera(frame: SceneFrame, previous: Camera | None = None,
                   distance: float = 3.5) -> Camera:
     """A camera looking at Cassie (and the quadrotor, if any: at their midpoint, from farther
@@ -208,6 +231,8 @@ def play(
     :class:`~stride.runtime.robots.render.RenderError` when rendering is impossible."""
     ms = scene or mission_scene.build_mission_scene(mission)
     _check_frames(frames, {o.name for o in mission.obstacles}, set(ms.doors))
+    if ms.bipeds:
+        _check_heights(mission, frames)
     model, sc = ms.scene.model, ms.scene
     data = sc.make_data()
     poser = CassiePoser() if ms.bipeds else None
