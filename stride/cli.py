@@ -18,7 +18,7 @@ Command = Callable[[argparse.Namespace], int]
 
 # (name, module) pairs; each module defines ``register(subparsers) -> None`` which sets
 # ``func`` on its parser.
-_COMMANDS: list[str] = ["check", "export", "compile", "explain", "coordinate"]
+_COMMANDS: list[str] = ["check", "export", "compile", "explain", "coordinate", "render"]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -8,7 +8,8 @@ winning strategy can be synthesized."  The loop, up to ``limit`` refinements:
 2. play the environment's counter-strategy (``stride.compiler.counter``) against the system
    and read off the belief regions it *exploits*: the regions held in the belief along the
    losing play, weighted by how many steps hold them;
-3. split the most exploited region that has more than one cell: first along the visibility
+3. split the coarsest exploited region (most cells; ties: most steps) that has more than one
+   cell: first along the visibility
    boundary of the play — the cells some robot cell of the play sees versus the rest (the
    over-approximation is coarsest where part of a region is in view) — and, when that does not
    cut it, into two halves along its longer side; then go to 1.
@@ -45,7 +46,7 @@ class RefineStep:
     realizable: bool
     seconds: float
     exploited: tuple[tuple[str, int], ...] = ()
-    """(region, steps of the losing play whose belief holds it), most exploited first."""
+    """(region, steps of the losing play whose belief holds it), coarsest region first."""
     split: str | None = None
     """What was split, e.g. "r2 (9 cells) → r2a (4), r2b (5) along the visibility boundary"."""
 
@@ -128,7 +129,7 @@ def refine(m: Mission, limit: int, *, backend: str = "oxidd", steps: int = 40,
         play = CounterStrategy(result.sym).play(result.solution.init_semantics, max_steps=steps)
         values = [s.values for s in play.steps]
         count = exploited(lay, values)
-        ranked = sorted(count.items(), key=lambda kv: (-kv[1], -len(partition[kv[0]]), kv[0]))
+        ranked = sorted(count.items(), key=lambda kv: (-len(partition[kv[0]]), -kv[1], kv[0]))
         used = tuple((names[i], n) for i, n in ranked)
         a = lay.robot
         robot_cells = {int(v[f"{a}.y"]) * lay.world.cols + int(v[f"{a}.x"])  # type: ignore[call-overload]
