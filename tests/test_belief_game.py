@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import itertools
 from functools import cache
+from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
@@ -284,3 +285,16 @@ def test_diagnostics(edit: object, message: str) -> None:
     d = next(d for d in err.value.diagnostics if message in d.message)
     assert d.span is not None and d.span.file == "t.stride"
     assert d.hint or message.startswith("expected")
+
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def test_figure_38_claim_belief_wins_where_no_belief_loses() -> None:
+    """§3.6.4: the patrol is realizable only with belief tracking (6 regions, 64 beliefs)."""
+    from stride.compiler.pipeline import check, load
+
+    with_belief = load(EXAMPLES / "fig38_belief.stride")
+    assert sum(v.name.startswith("belief.") for v in with_belief.variables) == 6
+    assert check(with_belief, strategy=False).realizable
+    assert not check(load(EXAMPLES / "fig38_no_belief.stride"), strategy=False).realizable
