@@ -9,10 +9,9 @@ winning strategy can be synthesized."  The loop, up to ``limit`` refinements:
    and read off the belief regions it *exploits*: the regions held in the belief along the
    losing play, weighted by how many steps hold them;
 3. split the coarsest exploited region (most cells; ties: most steps) that has more than one
-   cell: first along the visibility
-   boundary of the play — the cells some robot cell of the play sees versus the rest (the
-   over-approximation is coarsest where part of a region is in view) — and, when that does not
-   cut it, into two halves along its longer side; then go to 1.
+   cell: first along the visibility boundary of the play — the cells some robot cell of the
+   play sees versus the rest (the over-approximation is coarsest where part of a region is in
+   view) — and, when that does not cut it, into two halves along its longer side; go to 1.
 
 Each step is reported through ``progress`` and recorded as a :class:`RefineStep`.  Refinement
 only makes the abstraction finer, so the belief stays an over-approximation and every game
@@ -132,7 +131,7 @@ def refine(m: Mission, limit: int, *, backend: str = "oxidd", steps: int = 40,
         ranked = sorted(count.items(), key=lambda kv: (-len(partition[kv[0]]), -kv[1], kv[0]))
         used = tuple((names[i], n) for i, n in ranked)
         a = lay.robot
-        robot_cells = {int(v[f"{a}.y"]) * lay.world.cols + int(v[f"{a}.x"])  # type: ignore[call-overload]
+        robot_cells = {int(v[f"{a}.y"]) * lay.world.cols + int(v[f"{a}.x"])
                        for v in values}
         target = next((i for i, _ in ranked if len(partition[i]) > 1), None)
         if index == limit or target is None:

@@ -117,7 +117,7 @@ def controller_run(lay: BeliefLayout, controller: Stepper, robot: int, starts: S
     frames = [Frame(robot, tuple(cells), trackers.states(), action)]
     for _ in range(steps):
         robot2 = next_cell(lay, robot, action)
-        moved = []
+        moved: list[int] = []
         for c in cells:
             options = sorted(world.moves(c) - {robot, robot2} - set(moved))
             moved.append(rng.choice(options) if options else c)
