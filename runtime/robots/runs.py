@@ -14,7 +14,7 @@ through the cells' centres, planned step by step by the phase-space planner
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 
 import numpy as np
@@ -102,7 +102,8 @@ def cells_frames(
             first = waypoints[0]
             towards = math.atan2(first[1] - stand.com[1], first[0] - stand.com[0])
             if abs(_wrap(towards - stand.heading)) > TURN_IN_PLACE:
-                turn = turn_in_place(stand, towards, fps, t0)
+                turn = turn_in_place(stand, towards, fps, t0,
+                                     lambda px, py: mission_scene.ground_at(mission, px, py))
                 walk += turn
                 stand = turn[-1]
                 t0 = stand.t + 1 / fps
@@ -152,12 +153,14 @@ def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
-def turn_in_place(stand: SceneFrame, heading: float, fps: float, t0: float) -> list[SceneFrame]:
+def turn_in_place(stand: SceneFrame, heading: float, fps: float, t0: float,
+                  ground: Callable[[float, float], float] | None = None) -> list[SceneFrame]:
     """Cassie turning on the spot from ``stand`` to ``heading``: the CoM still, the feet
     stepping alternately to their places beside it at headings :data:`TURN_INCREMENT` apart,
     each step :data:`TURN_STEP_SECONDS` long with a :data:`~stride.runtime.robots.walk.
     SWING_LIFT` lift. (The phase-space planner's steps all move the CoM forward, so a turn
-    from standing is kinematic, not planned by Algorithm 1.)"""
+    from standing is kinematic, not planned by Algorithm 1.) ``ground(x, y)`` puts the feet
+    down on the ground (default: at the height each foot has in ``stand``)."""
     delta = _wrap(heading - stand.heading)
     increments = max(1, math.ceil(abs(delta) / TURN_INCREMENT - 1e-9))
     x, y, _ = stand.com
@@ -170,14 +173,15 @@ def turn_in_place(stand: SceneFrame, heading: float, fps: float, t0: float) -> l
         for side, sign in (("left", 1.0), ("right", -1.0)) if delta > 0 else (
                 ("right", -1.0), ("left", 1.0)):
             a = np.array(feet[side])
-            z = float(a[2])
-            b = np.array([x - sign * STANCE_HALF_WIDTH * math.sin(yaw),
-                          y + sign * STANCE_HALF_WIDTH * math.cos(yaw), z])
+            bx = x - sign * STANCE_HALF_WIDTH * math.sin(yaw)
+            by = y + sign * STANCE_HALF_WIDTH * math.cos(yaw)
+            z = float(a[2]) if ground is None else ground(bx, by)
+            b = np.array([bx, by, z])
             other = "right" if side == "left" else "left"
             for i in range(1, n + 1):
                 u = i / n
                 p = a + (b - a) * (0.5 - 0.5 * math.cos(math.pi * u))
-                p[2] = z + SWING_LIFT * math.sin(math.pi * u)
+                p[2] = a[2] + (z - a[2]) * u + SWING_LIFT * math.sin(math.pi * u)
                 feet = {**feet, side: (float(p[0]), float(p[1]), float(p[2]))}
                 heading_now = stand.heading + delta * (inc - 1 + u) / increments
                 frames.append(replace(stand, t=t, heading=heading_now, stance=other,
