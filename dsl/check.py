@@ -493,6 +493,7 @@ class Checker:
                                rd.span)
             return
         covered: dict[Cell, str] = {}
+        overlap = False
         for reg in rd.regions:
             a = self.cell(reg.corner1, m.places, "a region corner", allow_wall=True)
             b = self.cell(reg.corner2, m.places, "a region corner", allow_wall=True)
@@ -507,10 +508,11 @@ class Checker:
                     self.bag.error(f"region '{reg.name.text}' overlaps region '{covered[c]}' "
                                    f"at {self.grid.describe(c)}", reg.span,
                                    hint="belief regions partition the free cells")
+                    overlap = True
                     break
             covered.update({c: reg.name.text for c in cells})
             m.regions.append(Region(reg.name.text, cells, reg.span))
-        if self.grid is not None and len(m.regions) == len(rd.regions):
+        if self.grid is not None and len(m.regions) == len(rd.regions) and not overlap:
             missing = [c for c in self.grid.cells() if self.grid.kind(c) != "wall"
                        and c not in covered]
             if missing:

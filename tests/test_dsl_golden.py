@@ -112,6 +112,7 @@ CASES: list[tuple[str, str]] = [
     ("visible-range-zero", agent("sees 0 cells")),
     ("regions-overlap", m("regions {\n  r1 = (1, 1)..(3, 2)\n  r2 = (2, 2)..(5, 2)\n}\n" + AGENT)),
     ("regions-auto-zero", m("regions auto 0\n" + AGENT)),
+    ("regions-miss-cells", m("regions {\n  r1 = (1, 1)..(3, 2)\n}\n" + AGENT)),
     ("resolvable-unknown-kind",
      m("resolvable d at (3, 1) {\n  blocks tank\n  resolved by push at (2, 1)\n}\n" + AGENT)),
     ("resolvable-unknown-capability",
@@ -356,6 +357,9 @@ EXPECTED: dict[str, list[str]] = {
     ],
     "regions-auto-zero": [
         r"^m\.stride:11:1: error: 'regions auto' needs at least one region, not 0$",
+    ],
+    "regions-miss-cells": [
+        r"^m\.stride:11:1: error: the belief regions miss \d+ free cells: \(4, 1\) = l11, ",
     ],
     "resolvable-unknown-kind": [
         r"^m\.stride:12:10: error: unknown agent kind 'tank'$",

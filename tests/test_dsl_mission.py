@@ -108,12 +108,16 @@ def test_unknown_statement_names_valid_ones() -> None:
     assert "valid here: start, sees, capabilities" in text
 
 
-def test_belief_constructs_are_checked_but_not_lowered() -> None:
+def test_belief_constructs_are_lowered_to_the_belief_game() -> None:
+    text = mission("regions auto 6\nobstacle o {\n  start (5, 2)\n}\nagent r : biped {\n"
+                   "  start (1, 1)\n  sees 2 cells, blocked by wall\n"
+                   "  task patrol (1, 1), (5, 2)\n}\n")
+    names = {v.name for v in lower(parse_mission(text, "m.stride")).variables}
+    assert {"o.seen", "belief.r0", "belief.r5"} <= names
     text = errors(mission("regions auto 6\nagent r : biped {\n  start (1, 1)\n"
-                          "  sees 2 cells, blocked by wall\n  task patrol (1, 1), (5, 2)\n}\n"))
-    assert re.search(r"^m\.stride:11:1: error: belief regions are not lowered yet", text, re.M)
-    assert re.search(r"^m\.stride:14:3: error: visibility \('sees'\) needs the belief "
-                     r"abstraction", text, re.M), text
+                          "  task patrol (1, 1), (5, 2)\n}\n"))
+    assert re.search(r"^m\.stride:11:1: error: belief regions need partial observability",
+                     text, re.M), text
 
 
 def test_keyframe_heading_beyond_theorem_bound() -> None:
