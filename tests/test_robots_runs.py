@@ -7,12 +7,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from PIL import Image
 from stride.compiler.abstractions.multiagent import team_of
 from stride.dsl.check import parse_mission
 from stride.dsl.diagnostics import StrideError
 from stride.runtime.coordination.coordinator import coordinate
 from stride.runtime.robots import mission_scene as ms
-from stride.runtime.robots import playback, runs, walk
+from stride.runtime.robots import playback, plots, runs, walk
 
 ROOT = Path(__file__).resolve().parent.parent
 IK_BOUND = 1e-6
@@ -69,7 +70,7 @@ def test_a_run_naming_a_stranger_is_refused() -> None:
         runs.cells_frames(m, {"cassie": [(1, 1)], "quad": [(5, 3), (5, 3)]})
 
 
-def test_case_study_1_door_is_pushed_open_and_nothing_collides() -> None:
+def test_case_study_1_door_is_pushed_open_and_nothing_collides(tmp_path: Path) -> None:
     path = ROOT / "examples" / "coop_case1.stride"
     m = parse_mission(path.read_text(), str(path))
     run = coordinate(team_of(m), 18)
@@ -77,6 +78,8 @@ def test_case_study_1_door_is_pushed_open_and_nothing_collides() -> None:
     assert opened, "the run does not open the door in 18 steps"
     frames = runs.run_frames(m, run, fps=8.0)
     report = playback.play(m, frames)
+    picture = plots.plot_run(m, frames, tmp_path / "case1.png", report)
+    assert Image.open(picture).size[0] > 300  # the map, the paths, the door
     assert report.collisions == []
     assert report.ik_residual_max < IK_BOUND
     doors = [f for f in frames if f.doors_open]

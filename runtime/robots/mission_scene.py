@@ -55,6 +55,11 @@ MARKER_COLOURS = ((0.2, 0.7, 0.3, 1.0), (0.95, 0.65, 0.1, 1.0), (0.3, 0.5, 0.9, 
 """Places are drawn as 1.2 m squares on the floor in these colours (visual only)."""
 HEADINGS = {"east": 0.0, "north": math.pi / 2, "west": math.pi, "south": -math.pi / 2}
 
+def mission_grid(mission: Mission) -> tuple[Grid, float]:
+    """The mission's grid and cell size (m); a diagnostic when it has neither."""
+    return _grid(mission)
+
+
 def _grid(mission: Mission) -> tuple[Grid, float]:
     grid = mission.grid
     where = mission.world_span or mission.span

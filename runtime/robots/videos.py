@@ -25,6 +25,7 @@ from stride.dsl.diagnostics import Diagnostic, StrideError
 from stride.runtime.robots import mission_scene
 from stride.runtime.robots.mission_scene import MissionScene
 from stride.runtime.robots.playback import PlaybackReport, SceneFrame, play
+from stride.runtime.robots.plots import plot_run
 from stride.runtime.robots.render import RenderError, mp4_available
 from stride.runtime.robots.walk import walk_frames
 
@@ -90,7 +91,9 @@ def scene_video(
     speed: float = 1.0,
 ) -> tuple[Path, PlaybackReport]:
     """Render ``frames`` of ``mission`` to the video ``out`` (its suffix becomes ``.gif`` when
-    ffmpeg is missing). With ``keep_frames`` the PNG frames stay in ``out``'s stem directory;
+    ffmpeg is missing) and its top-down picture (:func:`~stride.runtime.robots.plots.
+    plot_run`) beside it as ``.png``. With ``keep_frames`` the PNG frames stay in ``out``'s
+    stem directory;
     ``scene`` reuses a built scene; ``speed`` above 1 plays the run faster (every frame is
     still checked, every n-th rendered), for frames sampled at ``fps``.
     Raises :class:`StrideError` if the run collides (the collision named), and
@@ -114,6 +117,7 @@ def scene_video(
             raise RenderError(f"{out}: no frames were rendered")
         out.parent.mkdir(parents=True, exist_ok=True)
         shutil.move(str(report.video_path), out)
+        plot_run(mission, frames, out.with_suffix(".png"), report)
         return out, report
     finally:
         if not keep_frames:
