@@ -12,7 +12,8 @@
   cell_center`), :mod:`.playback` plays scene frames in it (IK every frame, collision check
   every frame, optional rendering), :mod:`.walk` turns phase-space plans and paths into scene
   frames, :mod:`.runs` turns runs on the coarse grid (coordination runs) into scene frames and
-  :mod:`.videos` writes the short videos of the demo.
+  :mod:`.videos` writes the short videos of the demo, :mod:`.plots` a top-down picture of a
+  played run.
 
 Importing this package chooses MuJoCo's OpenGL back end (:mod:`.gl`) before ``mujoco`` is
 imported, unless ``MUJOCO_GL`` is already set.

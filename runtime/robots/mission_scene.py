@@ -12,8 +12,9 @@ the legend's rise (``'s': stairs(up 0.2 m)``, :data:`DEFAULT_RISE` without one),
 block; each door cell (legend kind ``door``, or a resolvable resolved by ``push``) gets a double
 door whose two leaves close across the passage and, open, fold flat against the cell's sides;
 obstacles are mobile-robot-sized mocap cylinders; a biped is Cassie standing at its start, a
-quadcopter the hector quadrotor hovering :data:`QUAD_ALTITUDE` above its start. Wheeled and
-ground agents and ``uncertain`` cells have no geometry here.
+quadcopter the hector quadrotor hovering :data:`QUAD_ALTITUDE` above its start. Places and
+``uncertain`` cells are drawn on the floor (visual only); wheeled and ground agents have no
+geometry here.
 """
 
 from __future__ import annotations
@@ -309,6 +310,11 @@ def mission_geometry(mission: Mission) -> tuple[SceneGeometry, dict[str, list[tu
             top = ground_at(mission, px, py)
             markers.append(Box(place.name, (px, py, top + 0.004), (1.2, 1.2, 0.008),
                                rgba=MARKER_COLOURS[k % len(MARKER_COLOURS)]))
+    for cell in grid.cells("uncertain"):  # traversability sensed at runtime: marked, no body
+        ux, uy, _ = cell_center(mission, cell)
+        markers.append(Box(f"uncertain_{cell[0]}_{cell[1]}",
+                           (ux, uy, ground_at(mission, ux, uy) + 0.003),
+                           (0.95 * size, 0.95 * size, 0.006), rgba=(0.95, 0.85, 0.35, 0.6)))
     geometry = SceneGeometry(
         markers=markers,
         floor_size=(grid.cols * size + 2.0, grid.rows * size + 2.0),
