@@ -79,9 +79,11 @@ class Collision(NamedTuple):
 class PlaybackReport:
     frames: int
     seconds: float
-    """Wall-clock seconds the playback took."""
+    """Wall-clock seconds of the frame loop (posing, checking, rendering; building the scene
+    is not counted)."""
     realtime_factor: float
-    """Simulated seconds per wall-clock second (above 1: faster than real time)."""
+    """Plan seconds (first to last frame) per wall-clock second of the loop (above 1: faster
+    than real time)."""
     collisions: list[Collision] = field(default_factory=list)
     ik_residual_max: float = 0.0
     """Worst IK residual over all frames (metres: CoM, feet, loop closures)."""
