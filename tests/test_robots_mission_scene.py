@@ -73,7 +73,7 @@ def test_every_example_mission_builds(path: Path) -> None:
         x, y, z = ms.cell_center(m, next(a.start for a in m.agents if a.name == name))
         data = built.scene.make_data()
         pelvis = model.body(f"{name}/pelvis").id
-        assert data.subtree_com[pelvis][:2] == pytest.approx((x, y), abs=1e-3)  # CoM above
+        assert data.subtree_com[pelvis][:2] == pytest.approx((x, y), abs=1e-9)  # CoM above
         assert data.xpos[pelvis][2] == pytest.approx(z + 0.985, abs=1e-6)
         assert built.scene.collisions(data) == []
     assert model.neq == 4 * len(bipeds)
@@ -210,5 +210,5 @@ def test_agents_and_obstacles_are_placed() -> None:
     assert rover[:2] == pytest.approx(ms.cell_center(m, (6, 1))[:2])
     pelvis = model.body("cassie/pelvis").id
     yaw = math.atan2(data.xmat[pelvis][3], data.xmat[pelvis][0])
-    assert yaw == pytest.approx(0.0, abs=1e-9)  # heading east
+    assert yaw == pytest.approx(0.0, abs=1e-4)  # heading east (pelvis yaw: a secondary task)
     assert np.isfinite(data.qpos).all()

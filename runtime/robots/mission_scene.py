@@ -39,7 +39,7 @@ from stride.runtime.robots.scene import (
     Stair,
     build_scene,
 )
-from stride.runtime.robots.transforms import Matrix, transform, yaw_matrix
+from stride.runtime.robots.transforms import Matrix, quat_matrix, transform, yaw_matrix
 
 DEFAULT_RISE = 0.2
 """Rise of a ``stairs`` legend kind written without a height (metres)."""
@@ -257,8 +257,10 @@ def standing_at(x: float, y: float, z: float, yaw: float) -> Matrix:
     """Cassie's standing configuration turned to ``yaw`` with its CoM above ``(x, y)`` and its
     soles on ground ``z``."""
     robot, q = _cassie()  # the standing pose: CoM above the origin, heading east
-    pelvis = yaw_matrix(yaw) @ np.asarray(q[:3]) + (x, y, z)
-    return robot.set_root(q, transform(yaw_matrix(yaw), pelvis))
+    turn = yaw_matrix(yaw)
+    root = quat_matrix(np.array([q[6], q[3], q[4], q[5]]))  # Pinocchio stores x, y, z, w
+    pelvis = turn @ np.asarray(q[:3]) + (x, y, z)
+    return robot.set_root(q, transform(turn @ root, pelvis))
 
 
 class MissionScene:
