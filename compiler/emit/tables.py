@@ -229,7 +229,8 @@ def build_tables(machine: Machine, name: str) -> Tables:
         rows = sorted(
             (sum(c.code(lbl[k]) * c.stride for k, c in label_pos), succ) for lbl, succ in out
         )
-        for (code, succ), nxt in zip(rows, rows[1:] + [(-1, -1)], strict=True):
+        # a node may have no edge at all: the environment has no legal move there (it loses)
+        for (code, succ), nxt in zip(rows, [*rows[1:], (-1, -1)][:len(rows)], strict=True):
             if code == nxt[0]:
                 raise ValueError(f"node {n} has two edges for one input")
             if node_input[succ] != code:
