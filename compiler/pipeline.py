@@ -9,6 +9,7 @@ verdict with timings and BDD statistics.
 
 from __future__ import annotations
 
+import math
 import resource
 import time
 from collections.abc import Callable
@@ -90,31 +91,72 @@ solver's first steps is kept."""
 
 
 SIFT_SECONDS = 12.0
-"""``auto`` ordering: the time the search for a sifted order may take."""
+"""``auto`` ordering: the CPU seconds the search for a sifted order may take."""
+
+
+class SiftSearch:
+    """:func:`sifted_levels` running in a forked child process (CUDD's sifting cannot be
+    interrupted in-process), so that the parent can encode the static order meanwhile (the
+    machine has two cores); :meth:`result` waits for it, :meth:`cancel` ends it.
+
+    The child's budget is CPU seconds (``RLIMIT_CPU``), so whether the search finishes does
+    not depend on how loaded the machine is; the parent waits at most
+    ``SIFT_WALL_FACTOR`` times as long in wall time."""
+
+    def __init__(self, game: Game, cpu_seconds: float) -> None:
+        import multiprocessing as mp
+
+        ctx = mp.get_context("fork")
+        self._receiver, sender = ctx.Pipe(duplex=False)
+        limit = max(1, math.ceil(cpu_seconds))
+
+        def child() -> None:
+            resource.setrlimit(resource.RLIMIT_CPU, (limit, limit + 1))
+            try:
+                sender.send(sifted_levels(game))
+            except BaseException:  # the parent falls back to the static order
+                sender.send(None)
+
+        self._proc = ctx.Process(target=child, daemon=True)
+        self.started = time.perf_counter()
+        self.cpu_seconds = cpu_seconds
+        self._proc.start()
+        sender.close()  # the child's death then reads as end of file here
+
+    def result(self) -> list[str] | None:
+        """The levels; ``None`` when the search ran out of time (or failed)."""
+        levels: list[str] | None = None
+        wall = self.cpu_seconds * SIFT_WALL_FACTOR
+        remaining = max(0.0, self.started + wall - time.perf_counter())
+        try:
+            if self._receiver.poll(remaining):
+                levels = self._receiver.recv()
+        except EOFError:  # killed at its CPU limit
+            levels = None
+        self.cancel()
+        return levels
+
+    def cancel(self) -> None:
+        if self._proc.is_alive():
+            self._proc.kill()
+        self._proc.join()
+        self._receiver.close()
+
+
+SIFT_WALL_FACTOR = 4.0
+"""How much longer than its CPU budget, in wall time, the parent waits for the sifting child."""
 
 
 def sifted_levels_within(game: Game, seconds: float) -> list[str] | None:
-    """:func:`sifted_levels` in a forked child process, given up after ``seconds`` (CUDD's
-    sifting cannot be interrupted in-process); ``None`` when it did not finish."""
-    import multiprocessing as mp
+    """:func:`sifted_levels` in a forked child process, given up after ``seconds``;
+    ``None`` when it did not finish."""
+    return SiftSearch(game, seconds).result()
 
-    ctx = mp.get_context("fork")
-    receiver, sender = ctx.Pipe(duplex=False)
 
-    def child() -> None:
-        try:
-            sender.send(sifted_levels(game))
-        except BaseException:  # the parent falls back to the static order
-            sender.send(None)
-
-    proc = ctx.Process(target=child, daemon=True)
-    proc.start()
-    levels: list[str] | None = None
-    if receiver.poll(seconds):
-        levels = receiver.recv()
-    proc.kill()
-    proc.join()
-    return levels
+EARLY_SIFT_CONJUNCTS = 200
+"""``auto`` ordering: games with at least this many safety conjuncts (the thesis' case-by-case
+specifications have thousands, the hand-written ones tens) start the sifting search before the
+static encoding, in parallel with it, rather than after it."""
 
 
 def encode_ordered(
@@ -133,14 +175,25 @@ def encode_ordered(
         return encode(game, mgr, levels=levels, progress=progress)
     if ordering != "auto":
         return encode(game, mgr, ordering=ordering, progress=progress)
-    sym = encode(game, mgr, ordering="interleave", progress=progress)
+    may_sift = not (mgr.name == "cudd" and reordering is not False)
+    early: SiftSearch | None = None
+    if may_sift and len(game.env_safety) + len(game.sys_safety) >= EARLY_SIFT_CONJUNCTS:
+        early = SiftSearch(game, SIFT_SECONDS)
+    try:
+        sym = encode(game, mgr, ordering="interleave", progress=progress)
+    except BaseException:
+        if early is not None:
+            early.cancel()
+        raise
     size = sym.stats["env_trans_nodes"] + sym.stats["sys_trans_nodes"]
-    if size <= AUTO_SIFT_NODES or mgr.name == "cudd" and reordering is not False:
+    if size <= AUTO_SIFT_NODES or not may_sift:
+        if early is not None:
+            early.cancel()
         return sym
     if progress:
         progress(f"relations have {size} nodes under the static order; sifting for a better one "
-                 f"(at most {SIFT_SECONDS:.0f} s)")
-    found = sifted_levels_within(game, SIFT_SECONDS)
+                 f"(at most {SIFT_SECONDS:.0f} CPU s)")
+    found = (early or SiftSearch(game, SIFT_SECONDS)).result()
     if found is None:
         if progress:
             progress("sifting did not finish in time; keeping the static order")
@@ -198,22 +251,28 @@ def check(
     reachable: bool = True,
     fallback: bool = True,
     progress: Progress | None = None,
+    verdict_only: bool = False,
 ) -> CheckResult:
     """Encode and solve ``game``; ``strategy`` records what extraction needs; ``reachable``
-    solves inside the reachable states (same verdict; the winning region is W ∩ Reach).
+    solves inside the reachable states (same verdict; the winning region is W ∩ Reach);
+    ``verdict_only`` lets the solver stop as soon as an unrealizable verdict is certain (the
+    solution's ``winning`` is then only a superset of the winning region, see
+    :func:`~stride.compiler.solve.solve`).
 
     oxidd has no dynamic reordering, so a game whose BDDs explode under the chosen static
     order exhausts its node store; with ``fallback`` the game is then solved again on cudd with
     dynamic reordering (said through ``progress`` and recorded in the result)."""
     try:
-        return _check(game, backend, init, ordering, reordering, strategy, reachable, progress)
+        return _check(game, backend, init, ordering, reordering, strategy, reachable, progress,
+                      verdict_only)
     except MemoryError as err:
         if not fallback or backend != "oxidd":
             raise
         if progress:
             progress(f"oxidd ran out of memory ({err}); solving again on cudd with dynamic "
                      "reordering")
-    result = _check(game, "cudd", init, ordering, True, strategy, reachable, progress)
+    result = _check(game, "cudd", init, ordering, True, strategy, reachable, progress,
+                    verdict_only)
     result.fallback_from = "oxidd"
     return result
 
@@ -227,6 +286,7 @@ def _check(
     strategy: bool,
     reachable: bool,
     progress: Progress | None,
+    verdict_only: bool = False,
 ) -> CheckResult:
     timings: dict[str, float] = {}
     mgr = make_manager(backend, reordering=reordering)
@@ -234,6 +294,7 @@ def _check(
     sym = encode_ordered(game, mgr, ordering, reordering=reordering, progress=progress)
     timings["encode"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    solution = solve(sym, init=init, progress=progress, strategy=strategy, reachable=reachable)
+    solution = solve(sym, init=init, progress=progress, strategy=strategy, reachable=reachable,
+                     verdict_only=verdict_only)
     timings["solve"] = time.perf_counter() - t0
     return CheckResult(game, sym, solution, backend, timings)

@@ -65,6 +65,9 @@ class Solution:
     init_semantics: InitSemantics
     entries: list[StrategyEntry] = field(default_factory=list)
     stats: SolveStats = field(default_factory=SolveStats)
+    complete: bool = True
+    """``winning`` is the winning region; ``False`` when ``verdict_only`` stopped the solver early
+    on an unrealizable game (``winning`` is then a superset of it)."""
 
     @property
     def num_goals(self) -> int:
@@ -119,8 +122,13 @@ def solve(
     progress: Progress | None = None,
     strategy: bool = True,
     reachable: bool = False,
+    verdict_only: bool = False,
 ) -> Solution:
     """Solve the GR(1) game; record strategy entries when ``strategy`` is set.
+
+    With ``verdict_only`` the solver stops as soon as the verdict is known: Z only shrinks and
+    always contains W, so once the initial condition fails on Z the game is unrealizable.  The
+    solution's ``winning`` is then that Z, a superset of W (``complete`` is ``False``).
 
     With ``reachable`` the fixpoint runs inside the states reachable from the initial states
     (Z starts there instead of at ``true``): every successor of a reachable state is
@@ -137,6 +145,7 @@ def solve(
         assert reach is not None
         z = reach
     entries: list[StrategyEntry] = []
+    stopped_early = False
     previous_x: dict[tuple[int, int, int], Function] = {}
     # Which assumptions can leave the quantifiers (see the X step below): those that do not
     # mention next-state system bits commute with ∃s′; those that mention no next-state bit
@@ -228,21 +237,29 @@ def solve(
                     break
                 y = new_y
             z = z & y  # later goals of this iteration work in the smaller Z (still ⊇ W)
+            if verdict_only and not winning_initial(sym, z, init):
+                stopped_early = True
+                break
             if progress:
                 progress(
                     f"Z iteration {stats.z_iterations}, goal {j + 1}/{len(goals)}: "
                     f"{ring} rings, |Z| = {mgr.node_count(z)} nodes"
                 )
         stats.peak_live_nodes = max(stats.peak_live_nodes, mgr.live_nodes())
+        if stopped_early:
+            if progress:
+                progress(f"Z iteration {stats.z_iterations}: the initial states are no longer "
+                         "all winning, so the game is unrealizable (stopping early)")
+            break
         if z == z_start:
             entries = record
             break
     stats.seconds = time.perf_counter() - t0
     stats.winning_nodes = mgr.node_count(z)
-    realizable = winning_initial(sym, z, init)
+    realizable = False if stopped_early else winning_initial(sym, z, init)
     if progress:
         progress(
             f"fixpoint after {stats.z_iterations} Z iterations in {stats.seconds:.3f} s: "
             f"{'realizable' if realizable else 'unrealizable'}"
         )
-    return Solution(sym, realizable, z, init, entries, stats)
+    return Solution(sym, realizable, z, init, entries, stats, complete=not stopped_early)

@@ -72,3 +72,13 @@ def test_symbolic_matches_reference(backend: str, game: Game) -> None:
             assert play.outcome in ("deadlock", "lasso")
             if play.outcome == "lasso":
                 assert _lasso_ok(game, play)
+        # verdict only: the same verdict; the region is exact unless it stopped early, and
+        # then it still contains every winning state
+        quick = solve(sym, init=semantics, reachable=reachable, strategy=False,
+                      verdict_only=True)
+        assert quick.realizable == sol.realizable
+        assert quick.complete or not quick.realizable
+        if quick.complete:
+            assert quick.winning == sol.winning
+        else:
+            assert (sol.winning & ~quick.winning) == sym.mgr.false
