@@ -1,0 +1,225 @@
+"""The middle level of the hierarchy: one action-planner action → one keyframe for the
+phase-space planner (Algorithm 1), executed in the world frame (thesis §2.1.4, §3.6.2–3.6.3).
+
+Each step the keyframe decision maker (:func:`decide_next_apex_velocity`) picks the next apex
+velocity for the keyframe (d, Δθ, Δz_foot) and yields the sagittal and lateral phase-space
+plans; they are sampled analytically (PIPM, A.1–A.2) into a CoM trajectory, and the next foot
+lands at (d, y_foot,n) in the step's frame.  The step's apex is anchored at the action planner's
+waypoint (the fine cell's centre), so the CoM follows the high-level plan; the lateral offset
+Δy1 between waypoint and apex comes from the lateral plan.  Every step is checked against the
+safety criteria (Theorems 2.1.1–2.1.2, v_switch, Definition 2.1.3 b_safety).
+
+A waypoint correction (§3.6.2) is reported when Algorithm 1 cannot keep lateral tracking
+(Proposition 2.1.3) on the last step of a turn; a sagittal push runs the recovery of eq. 3.3,
+whose foot re-placement shifts the waypoint forward or backward (t_nd).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from stride.runtime.hierarchy.choice import Choice, choose
+from stride.runtime.locomotion.keyframes import KeyframeParams
+from stride.runtime.locomotion.pipm import state_at
+from stride.runtime.locomotion.recovery import RecoveryError, recover
+from stride.runtime.locomotion.safety import check_transition, proposition_2_1_3
+
+
+def _f(x: object) -> float:
+    """A scalar from a plan field (plans computed for one candidate hold 1-element arrays)."""
+    return float(np.asarray(x, dtype=float).reshape(-1)[0])
+
+
+SAMPLES = 8
+"""CoM samples per half step kept for the trajectory (figures, playback)."""
+
+
+@dataclass(frozen=True)
+class Push:
+    """A sagittal perturbation during a step: the CoM is moved to x = fraction·x_switch with
+    its velocity scaled by ``gain`` (>1 pushed forward, <1 held back) — Figure 3.7's setting."""
+
+    fraction: float
+    gain: float
+
+
+@dataclass
+class StepResult:
+    t0: float
+    duration: float
+    v_apex_c: float
+    v_apex_n: float
+    d: float
+    delta_theta: float
+    delta_z: float
+    foot: tuple[float, float, float]
+    """Where the swing foot landed (world)."""
+    stance_side: str
+    """The foot that lands ("left"/"right")."""
+    com: np.ndarray = field(repr=False)
+    """(k, 4) samples: t, x, y, z."""
+    violations: list[str] = field(default_factory=list)
+    tracking_ok: bool = True
+    lateral_side: int = 0
+    """Which way lateral tracking drifted (+1 left, −1 right, 0 fine)."""
+    recovery_shift: int | None = None
+    """Fine cells eq. 3.3 moved the foot (None: no push)."""
+    reach: float = 0.0
+    """Foot-to-waypoint distance |Δy1,n + Δy2,n| (Definition 2.1.3; kept ≤ b_safety when
+    the constrained choice found a velocity that does)."""
+
+
+@dataclass
+class Walker:
+    """The robot's continuous state between keyframes (apex of the current step)."""
+
+    params: KeyframeParams
+    heights: tuple[float, ...]
+    """The library's step heights (m): Δz_foot must be one of them."""
+    fine_cell: float
+    apex: tuple[float, float, float]
+    yaw: float
+    v_apex: float
+    dy1: float = 0.0
+    dy2: float = 0.14
+    """Signed Δy1, Δy2 of the current apex (lateral.py conventions, y to the left)."""
+    stance: str = "left"
+    t: float = 0.0
+    feet: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    _dtheta: float = 0.0
+
+    def stand(self, seconds: float) -> StepResult:
+        """A standing keyframe: the CoM stays over the stance foot, velocity back to v_min."""
+        x, y, z = self.apex
+        com = np.array([[self.t, x, y, z], [self.t + seconds, x, y, z]])
+        res = StepResult(self.t, seconds, self.v_apex, self.params.v_apex_min, 0.0, 0.0, 0.0,
+                         self.feet.get(self.stance, (x, y, z - self.params.h_apex)),
+                         self.stance, com)
+        self.t += seconds
+        self.v_apex = self.params.v_apex_min
+        self._settle()
+        return res
+
+    def _settle(self) -> None:
+        """The periodic lateral state of the stance side: apex Δy1,d inside the waypoint line,
+        the stance foot Δy2,d outside the apex."""
+        s = -1.0 if self.stance == "left" else 1.0
+        self.dy1, self.dy2 = s * self.params.delta_y1_d, s * self.params.delta_y2_d
+
+    def step(self, d: float, delta_theta: float, delta_z: float,
+             waypoint: tuple[float, float], ground: float, push: Push | None = None
+             ) -> StepResult:
+        """Execute one keyframe toward ``waypoint`` (world x, y of the fine cell's centre);
+        ``ground`` is the terrain height where the foot lands."""
+        p = self.params
+        violations: list[str] = []
+        if not any(abs(delta_z - h) < 1e-6 for h in self.heights):
+            violations.append(f"step height {delta_z:+.3f} m is not in the keyframe library")
+        dec = choose(p, d, self.v_apex, self.dy1, self.dy2, delta_theta)
+        if dec is None:
+            chk = check_transition(self.v_apex, p.v_apex_min, d, p.omega, delta_theta,
+                                   self.dy2, p.v_switch_max)
+            violations.append(
+                f"no next apex velocity in [{p.v_apex_min}, {p.v_apex_max}] m/s is safe for "
+                f"d = {d} m, Δθ = {math.degrees(delta_theta):.1f}°, v_apex,c = "
+                f"{self.v_apex:.2f} m/s: " + "; ".join(
+                    f"{v.criterion}: {v.message}" for v in chk.violations))
+            return self._fallback(d, delta_theta, delta_z, waypoint, ground, violations)
+        v_n = dec.v_apex_n
+        final = check_transition(self.v_apex, v_n, d, p.omega, delta_theta, self.dy2,
+                                 p.v_switch_max)
+        violations += [f"{v.criterion}: {v.message}" for v in final.violations]
+        reach = abs(dec.delta_y1_n + dec.delta_y2_n)
+        tracking = bool(proposition_2_1_3(self.dy1, self.dy2, dec.delta_y1_n, dec.delta_y2_n,
+                                          p.b_safety, p.v_apex_min, p.v_apex_max, 0.0, p.omega))
+        shift: int | None = None
+        sag = dec.sagittal
+        t1, t2 = _f(sag.t_fhws), _f(sag.t_shws)
+        if push is not None:
+            x_sw = _f(sag.x_switch)
+            x_p = push.fraction * x_sw
+            v_p = _f(sag.v_apex_c) * push.gain
+            try:
+                plan = recover(d, self.v_apex, v_n, p.omega, x_p, max(v_p, 1e-3), self.fine_cell)
+                shift = plan.waypoint_shift
+                v_n = plan.v_apex_n_achieved if plan.maintains_v_apex else max(
+                    plan.v_apex_n_achieved, 1e-3)
+            except RecoveryError as err:
+                violations.append(f"recovery (eq. 3.3) failed: {err}")
+        yaw_n = self.yaw + delta_theta
+        u = np.array([math.cos(yaw_n), math.sin(yaw_n)])
+        nrm = np.array([-u[1], u[0]])
+        wp = np.asarray(waypoint, dtype=float)
+        y_apex_n = _f(dec.lateral.y_apex_n)
+        apex_n = wp - dec.delta_y1_n * nrm
+        start = np.asarray(self.apex[:2])
+        foot_xy = apex_n - dec.delta_y2_n * nrm
+        z_c = self.apex[2]
+        z_n = ground + p.h_apex
+        self._dtheta = delta_theta
+        com = self._samples(dec, start, apex_n, u, nrm, y_apex_n, z_c, z_n, t1, t2)
+        lands = "right" if self.stance == "left" else "left"
+        foot = (float(foot_xy[0]), float(foot_xy[1]), ground)
+        res = StepResult(self.t, t1 + t2, self.v_apex, v_n, d, delta_theta, delta_z, foot, lands,
+                         com, violations, tracking,
+                         int(np.sign(dec.delta_y1_n)) if not tracking else 0, shift, reach)
+        self.t += t1 + t2
+        self.apex = (float(apex_n[0]), float(apex_n[1]), z_n)
+        self.yaw, self.v_apex = yaw_n, v_n
+        self.dy1, self.dy2 = dec.delta_y1_n, dec.delta_y2_n
+        self.stance = lands
+        self.feet[lands] = foot
+        return res
+
+    def _samples(self, dec: object, start: np.ndarray, end: np.ndarray, u: np.ndarray,
+                 nrm: np.ndarray, y_apex_n: float, z_c: float, z_n: float, t1: float,
+                 t2: float) -> np.ndarray:
+        """CoM samples: the sagittal/lateral PIPM solution of each half step, mapped onto the
+        segment start → end (so the samples end exactly on the anchored apex)."""
+        assert isinstance(dec, Choice)
+        sag, lat = dec.sagittal, dec.lateral
+        w = self.params.omega
+        ta = np.linspace(0.0, t1, SAMPLES, endpoint=False)
+        tb = np.linspace(0.0, t2, SAMPLES + 1)
+        x_fc = _f(sag.x_foot_c)
+        xa, _ = state_at(0.0, _f(sag.v_apex_c), x_fc, w, ta)
+        x_sw, v_sw = _f(sag.x_switch), _f(sag.v_switch)
+        xb, _ = state_at(x_sw, v_sw, _f(sag.d), w, tb)
+        v_y0 = -_f(sag.v_apex_c) * math.tan(self._dtheta)
+        ya, _ = state_at(0.0, v_y0, _f(lat.y_foot_c), w, ta)
+        yb, _ = state_at(_f(lat.y_switch), _f(lat.v_y_switch),
+                         _f(lat.y_foot_n), w, tb)
+        xs = np.concatenate([np.asarray(xa), np.asarray(xb)])
+        ys = np.concatenate([np.asarray(ya), np.asarray(yb)])
+        ts = np.concatenate([ta, t1 + tb])
+        d = _f(sag.d)
+        s = np.clip(xs / d, 0.0, 1.0) if d > 0 else np.zeros_like(xs)
+        # local lateral deviation from the straight apex-to-apex line
+        dev = ys - s * y_apex_n
+        pts = start[None, :] + s[:, None] * (end - start)[None, :] + dev[:, None] * nrm[None, :]
+        zs = z_c + s * (z_n - z_c)
+        return np.column_stack([self.t + ts, pts[:, 0], pts[:, 1], zs])
+
+    def _fallback(self, d: float, delta_theta: float, delta_z: float,
+                  waypoint: tuple[float, float], ground: float,
+                  violations: list[str]) -> StepResult:
+        """No safe keyframe: record the violation and place the robot on the waypoint so the
+        run can go on and report every violation (never silently)."""
+        x, y, _ = self.apex
+        z_n = ground + self.params.h_apex
+        com = np.array([[self.t, x, y, self.apex[2]],
+                        [self.t + 0.5, waypoint[0], waypoint[1], z_n]])
+        lands = "right" if self.stance == "left" else "left"
+        foot = (waypoint[0], waypoint[1], ground)
+        res = StepResult(self.t, 0.5, self.v_apex, self.v_apex, d, delta_theta, delta_z, foot,
+                         lands, com, violations)
+        self.t += 0.5
+        self.apex = (waypoint[0], waypoint[1], z_n)
+        self.yaw += delta_theta
+        self.stance = lands
+        self.feet[lands] = foot
+        self.v_apex = self.params.v_apex_min
+        self._settle()
+        return res

@@ -1,0 +1,132 @@
+"""``stride simulate MISSION``: the whole hierarchy of thesis §3.6 on a mission — navigation
+planner, action planner, phase-space planner — for several obstacle paths, with the Table 3.1
+log (steps, turns, waypoint corrections), collision and safety checks, and a Figure 3.4(a)
+picture.  Exit status 1 when any run collides or leaves the safety criteria."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+import time
+from pathlib import Path
+
+from stride.dsl.diagnostics import Diagnostic, StrideError
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser(
+        "simulate", help="run the navigation/action/phase-space hierarchy on a mission",
+        description=(
+            "Compile (or reuse) the mission's navigation and action planners, then walk the "
+            "mission for --paths obstacle paths of --steps high-level actions each. Writes "
+            "DIR/simulate.csv and .json (Table 3.1's columns per path, collisions, safety "
+            "violations) and DIR/figure_3_4a.png. Exit status 1 if any run collides or breaks "
+            "the safety criteria."))
+    p.add_argument("mission", help="mission file (.stride) with an agent, keyframes and a map")
+    p.add_argument("-o", "--output", default=None, help="output directory (default: "
+                   "out/<mission>/simulate)")
+    p.add_argument("--controllers", default=None,
+                   help="where the compiled planners live (default: out/<mission>/controllers);"
+                        " reused while the mission is unchanged")
+    p.add_argument("--paths", type=int, default=3, help="obstacle paths (runs), default 3")
+    p.add_argument("--steps", type=int, default=200, help="high-level actions per run")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first path")
+    p.add_argument("--push-rate", type=float, default=0.05,
+                   help="probability of a sagittal push per straight step (eq. 3.3)")
+    p.add_argument("--backend", choices=("python", "c"), default="python",
+                   help="run the emitted Python tables or the compiled C (default python)")
+    p.add_argument("--render", metavar="DIR", default=None,
+                   help="also play the first run in MuJoCo and render frames/video into DIR")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=run)
+
+
+def _bar(prefix: str) -> object:
+    start = time.perf_counter()
+
+    def show(done: int, total: int) -> None:
+        if done % 10 and done != total:
+            return
+        width = 30
+        filled = width * done // max(total, 1)
+        rate = done / max(time.perf_counter() - start, 1e-9)
+        print(f"\r{prefix} [{'#' * filled}{'.' * (width - filled)}] {done}/{total} "
+              f"({rate:.0f} steps/s)", end="" if done < total else "\n", file=sys.stderr,
+              flush=True)
+
+    return show
+
+
+def run(args: argparse.Namespace) -> int:
+    from stride.runtime.hierarchy import RunConfig, planners
+    from stride.runtime.hierarchy import run as run_hierarchy
+    from stride.runtime.hierarchy.plot import figure
+
+    if args.paths < 1 or args.steps < 1:
+        raise StrideError(Diagnostic.error(
+            f"--paths and --steps must be at least 1 (got {args.paths} and {args.steps})",
+            hint="e.g. stride simulate mission.stride --paths 3 --steps 200"))
+    if not 0.0 <= args.push_rate <= 1.0:
+        raise StrideError(Diagnostic.error(f"--push-rate is a probability, not {args.push_rate}",
+                                           hint="give a value between 0 and 1"))
+    path = Path(args.mission)
+    if path.suffix != ".stride":
+        raise StrideError(Diagnostic.error(
+            f"'{path}' is not a mission file", hint="stride simulate reads .stride missions"))
+    stem = path.stem
+    out = Path(args.output or Path("out") / stem / "simulate")
+    ctrl_dir = Path(args.controllers or Path("out") / stem / "controllers")
+    say = (lambda s: None) if args.quiet else (
+        lambda s: print(f"stride simulate: {s}", file=sys.stderr, flush=True))
+    p = planners(path, ctrl_dir, args.backend, progress=None if args.quiet else say)
+    say(f"navigation planner {p.nodes['navigation']} nodes, action planner "
+        f"{p.nodes['action']} nodes ({args.backend} tables)")
+    logs = []
+    rows = []
+    for k in range(args.paths):
+        seed = args.seed + k
+        cfg = RunConfig(steps=args.steps, seed=seed, push_rate=args.push_rate)
+        t0 = time.perf_counter()
+        log = run_hierarchy(p, cfg, None if args.quiet else _bar(f"path {k + 1}"))  # type: ignore[arg-type]
+        wall = time.perf_counter() - t0
+        logs.append(log)
+        rows.append({"path": k + 1, "seed": seed, "steps": log.steps, "turns": log.turns,
+                     "waypoint_corrections": log.corrections, "pushes": log.pushes,
+                     "navigation_steps": log.navigation_steps, "visits": log.visits,
+                     "collisions": len(log.collisions), "violations": len(log.violations),
+                     "max_foot_to_waypoint_m": round(log.max_reach, 3),
+                     "steps_over_b_safety": log.over_b_safety,
+                     "wall_seconds": round(wall, 3),
+                     "steps_per_second": round(log.steps / max(wall, 1e-9), 1)})
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "simulate.csv", "w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    detail = [{"seed": lg.seed, "collisions": lg.collisions, "violations": lg.violations}
+              for lg in logs]
+    (out / "simulate.json").write_text(json.dumps({"mission": str(path), "runs": rows,
+                                                   "problems": detail}, indent=2) + "\n",
+                                       encoding="utf-8")
+    pic = figure(p.mission, logs, out / "figure_3_4a.png")
+    print("path  steps  turns  waypoint corrections  collisions  violations  steps/s")
+    for r in rows:
+        print(f"{r['path']:>4}  {r['steps']:>5}  {r['turns']:>5}  {r['waypoint_corrections']:>20}"
+              f"  {r['collisions']:>10}  {r['violations']:>10}  {r['steps_per_second']:>7}")
+    print(f"wrote {out / 'simulate.csv'}, {out / 'simulate.json'}, {pic}")
+    if args.render:
+        from stride.runtime.hierarchy.scene import scene_frames
+        from stride.runtime.robots.playback import play
+
+        lib = p.mission.keyframes[p.mission.agents[0].keyframes or ""]
+        frames = scene_frames(logs[0], lib.library.h_apex)  # type: ignore[attr-defined]
+        rep = play(p.mission, frames, render_dir=args.render)
+        print(f"rendered {rep.frames} frames into {args.render} "
+              f"({len(rep.collisions)} MuJoCo contacts reported)")
+    bad = [lg for lg in logs if not lg.ok]
+    for lg in bad:
+        for msg in (lg.collisions + lg.violations)[:10]:
+            print(f"seed {lg.seed}: {msg}", file=sys.stderr)
+    return 1 if bad else 0
