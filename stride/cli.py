@@ -18,7 +18,8 @@ Command = Callable[[argparse.Namespace], int]
 
 # (name, module) pairs; each module defines ``register(subparsers) -> None`` which sets
 # ``func`` on its parser.
-_COMMANDS: list[str] = ["check", "export", "compile", "explain", "coordinate", "render"]
+_COMMANDS: list[str] = ["check", "export", "compile", "explain", "coordinate", "render",
+                        "simulate"]
 
 
 def build_parser() -> argparse.ArgumentParser:
