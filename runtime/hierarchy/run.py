@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 import random
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -124,7 +124,7 @@ class Hierarchy:
 
     # -- navigation -------------------------------------------------------------------------
     def _nav_step(self, nav: Controller, obs: dict[str, tuple[int, int]], t: float
-                  ) -> dict[str, object]:
+                  ) -> Mapping[str, object]:
         """Move the obstacles by a random move the navigation planner's assumptions allow, then
         step the navigation controller."""
         info = nav.info
@@ -159,7 +159,8 @@ class Hierarchy:
         obs = {o.name: o.start for o in p.mission.obstacles}
         for n, c in obs.items():
             log.obstacles[n] = [(0.0, *self.cell_centre(c))]
-        nav_out = nav.init({f"{n}.{k}": c[i] for n, c in obs.items() for i, k in enumerate("xy")})
+        nav_out: Mapping[str, object] = nav.init(
+            {f"{n}.{k}": c[i] for n, c in obs.items() for i, k in enumerate("xy")})
         cell = self.agent.start
         log.robot_cells.append((0.0, cell))
         x, y, h = spec.start
@@ -175,9 +176,10 @@ class Hierarchy:
                 d.update(terrain=terrain, ahead=ahead)
             return d
 
-        act_out = act.init(act_inputs("nominal", "none"))
+        act_out: Mapping[str, object] = act.init(act_inputs("nominal", "none"))
         wx, wy = self.world(cell, x, y)
-        params = p.mission.keyframes[self.agent.keyframes].library.to_params()  # type: ignore[attr-defined]
+        report = p.mission.keyframes[self.agent.keyframes or ""]
+        params = report.library.to_params()  # type: ignore[attr-defined]
         walker = Walker(params, tuple(v / 1000 for _, v in spec.heights), spec.fine.fx,
                         (wx, wy, self.ground(cell, x) + params.h_apex), yaw_of(h),
                         params.v_apex_min, 0.0, -params.delta_y2_d, "left")

@@ -174,7 +174,8 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     step_names = ("stand", *(n for n, _ in spec.steps))
     turn_names = tuple(n for n, _, _ in spec.turns)
     height_names = tuple(n for n, _ in spec.heights)
-    env, sys = "env", "sys"
+    env: ir.Owner = "env"
+    sys: ir.Owner = "sys"
     # declaration order is the BDD order: the discrete state above the waypoint, so every
     # set is, per (request, heading, action), a region of the fine grid (measured: with the
     # waypoint on top the fixpoint's sets grew past 200k nodes)
@@ -318,8 +319,8 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
                    "a heading between the cardinal ones is only reached by turning")
     # the library's transition table (§3.3)
     for (s, t), nxt in sorted(spec.allowed.items()):
-        opts = [ir.And((ir.eq("step", s2, True), ir.eq("turn", t2, True)))
-                for s2, t2 in sorted(nxt)]
+        opts: list[ir.Expr] = [ir.And((ir.eq("step", s2, True), ir.eq("turn", t2, True)))
+                               for s2, t2 in sorted(nxt)]
         opts.append(ir.eq("step", "stand", True))
         ctx.sys_safety(ir.Implies(ir.And((ir.eq("step", s), ir.eq("turn", t))), ir.disj(opts)),
                        span, f"after ({s}, {t}) only actions the keyframe library's transition "

@@ -1,0 +1,215 @@
+"""The action-planner game (compiler/abstractions/action) against an explicit enumeration of
+its moves written from the thesis' description (§3.2–3.3), on a small fine grid; and the
+mission-side diagnostics."""
+
+from __future__ import annotations
+
+import math
+import random
+
+import pytest
+from stride.compiler import ir
+from stride.compiler.abstractions.action import action_spec, lower_action_mission
+from stride.dsl.check import parse_mission
+from stride.dsl.diagnostics import StrideError
+
+MISSION = """mission small
+world w {{
+  cell {cell} m
+  fine {n} x {n}
+  map \"\"\"
+    ...
+    ...
+  \"\"\"
+}}
+keyframes kf {{
+  step_length s1 0.21 m, s2 0.24 m, m1 0.28 m, m2 0.31 m
+  heading left 22.5 deg, none 0 deg, right -22.5 deg
+  step_height flat 0 m
+  lateral dy1 0.05 m, dy2 0.14 m
+  b_safety 0.2 m
+}}
+agent cassie : biped {{
+  start (0, 0) heading east
+  {uturns}
+  keyframes kf
+  task visit (2, 0) then (0, 1) forever
+}}
+"""
+
+
+def mission(n: int = 12, uturns: str = "no uturns"):
+    return parse_mission(MISSION.format(n=n, cell=n / 10, uturns=uturns), "small.stride")
+
+
+# -- an evaluator of IR expressions on one concrete transition (no BDDs, no encoder) ---------
+def ev(e: ir.Expr, cur: dict, nxt: dict):
+    match e:
+        case ir.Const(value):
+            return value
+        case ir.Var(name, primed):
+            return (nxt if primed else cur)[name]
+        case ir.Not(a):
+            return not ev(a, cur, nxt)
+        case ir.And(items):
+            return all(ev(a, cur, nxt) for a in items)
+        case ir.Or(items):
+            return any(ev(a, cur, nxt) for a in items)
+        case ir.Implies(a, b):
+            return (not ev(a, cur, nxt)) or ev(b, cur, nxt)
+        case ir.Iff(a, b):
+            return ev(a, cur, nxt) == ev(b, cur, nxt)
+        case ir.Add(a, b):
+            return ev(a, cur, nxt) + ev(b, cur, nxt)
+        case ir.Sub(a, b):
+            return ev(a, cur, nxt) - ev(b, cur, nxt)
+        case ir.Compare(op, a, b):
+            x, y = ev(a, cur, nxt), ev(b, cur, nxt)
+            return {"=": x == y, "!=": x != y, "<": x < y, "<=": x <= y, ">": x > y,
+                    ">=": x >= y}[op]
+    raise AssertionError(f"unexpected expression {e!r}")
+
+
+def rho(conjuncts, cur, nxt) -> bool:
+    return all(ev(c.formula, cur, nxt) for c in conjuncts)
+
+
+# -- the explicit model, from the thesis' description --------------------------------------
+def explicit_moves(cur: dict, n: int, f: float, steps: dict[str, float]) -> set[tuple]:
+    """(x′, y′, heading′, stance′, t_nd′, lateral′) the robot's state may take after executing
+    the current action: heading changes by the turn (22.5° steps, clockwise = right), the
+    waypoint moves by round(d/f·(sin θ, −cos θ)) on the torus, ±1 cell along the heading on a
+    straight step (t_nd), ±1 cell across it on the step that completes a turn (lateral)."""
+    if cur["step"] == "stand":
+        return {(cur["x"], cur["y"], cur["heading"], cur["stance"], "nominal", "none")}
+    dh = {"left": -1, "none": 0, "right": 1}[cur["turn"]]
+    h = (cur["heading"] + dh) % 16
+    th = math.radians(22.5 * h)
+
+    def rnd(v: float) -> int:
+        return int(math.copysign(math.floor(abs(v) + 0.5), v))
+
+    d = steps[cur["step"]] / f
+    dx, dy = rnd(d * math.sin(th)), rnd(-d * math.cos(th))
+    fwd = (rnd(math.sin(th)), rnd(-math.cos(th)))
+    right = (rnd(math.sin(th + math.pi / 2)), rnd(-math.cos(th + math.pi / 2)))
+    outs = [("nominal", "none", 0, 0)]
+    if dh == 0:
+        outs += [("forward", "none", *fwd), ("backward", "none", -fwd[0], -fwd[1])]
+    elif h % 4 == 0:
+        outs += [("nominal", "right", *right), ("nominal", "left", -right[0], -right[1])]
+    stance = "right" if cur["stance"] == "left" else "left"
+    return {((cur["x"] + dx + ox) % n, (cur["y"] + dy + oy) % n, h, stance, t, lat)
+            for t, lat, ox, oy in outs}
+
+
+def test_moves_match_an_explicit_enumeration() -> None:
+    n = 12
+    game, spec = lower_action_mission(mission(n))
+    steps = dict(spec.steps)
+    motion = [c for c in game.env_safety if not c.label.startswith(("the request", "the navi",
+                                                                      "no U-turn", "after cro",
+                                                                      "the entry"))]
+    rng = random.Random(7)
+    checked = 0
+    for _ in range(60):
+        cur = {"x": rng.randrange(n), "y": rng.randrange(n), "heading": rng.randrange(16),
+               "stance": rng.choice(["left", "right"]), "t_nd": "nominal", "lateral": "none",
+               "req": "stop", "prev": "east", "step": rng.choice(["stand", *steps]),
+               "turn": rng.choice(["left", "none", "right"]), "dz": "flat"}
+        want = explicit_moves(cur, n, spec.fine.fx, steps)
+        # every explicit move is allowed, and the game allows no other (over a neighbourhood
+        # that holds every move a step can make)
+        cands = set(want)
+        for (x2, y2, h2, s2, t, lat) in list(want):
+            for ddx in (-1, 0, 1):
+                for ddy in (-1, 0, 1):
+                    for tt, ll in (("nominal", "none"), ("forward", "none"), ("nominal", "left")):
+                        cands.add(((x2 + ddx) % n, (y2 + ddy) % n, h2, s2, tt, ll))
+            cands.add((x2, y2, (h2 + 1) % 16, s2, t, lat))
+            cands.add((x2, y2, h2, "left" if s2 == "right" else "right", t, lat))
+        for x2, y2, h2, s2, t, lat in cands:
+            nxt = dict(cur, x=x2, y=y2, heading=h2, stance=s2, t_nd=t, lateral=lat)
+            allowed = rho(motion, cur, nxt)
+            assert allowed == ((x2, y2, h2, s2, t, lat) in want), (cur, nxt)
+            checked += 1
+    assert checked > 1000
+
+
+def test_crossing_is_the_wrap_into_the_requested_cell() -> None:
+    game, spec = lower_action_mission(mission())
+    n = spec.fine.cols
+    cur = {"x": n - 2, "y": 6, "heading": 4, "stance": "left", "t_nd": "nominal",
+           "lateral": "none", "req": "east", "prev": "east", "step": "m1", "turn": "none",
+           "dz": "flat"}
+    dx = spec.delta(4, "m1")[0]
+    nxt = dict(cur, x=(n - 2 + dx) % n, stance="right", req="north", prev="east",
+               step="s1", turn="none")
+    assert rho(game.env_safety, cur, nxt)           # the request may change after crossing
+    assert not rho(game.env_safety, cur, dict(nxt, prev="north"))  # entry side is the west
+    assert rho(game.sys_safety, cur, nxt)
+    live = game.sys_liveness[0].formula
+    assert ev(live, cur, nxt)
+    assert not ev(live, cur, dict(nxt, x=cur["x"]))
+    # crossing north while asked for east breaks the system's guarantee
+    cur_n = dict(cur, x=6, y=1, heading=0, req="east", prev="north")
+    nxt_n = dict(cur_n, y=(1 - spec.delta(0, "m1")[1] * -1) % n, stance="right", step="s1")
+    nxt_n["y"] = (1 + spec.delta(0, "m1")[1]) % n
+    assert not rho(game.sys_safety, cur_n, nxt_n)
+
+
+def test_keep_out_bands_and_eq_3_1_3_2() -> None:
+    game, spec = lower_action_mission(mission())
+    k = spec.fine.band_x
+    assert k == 2  # b_safety 0.2 m on 0.1 m fine cells: centres closer than 0.2 m
+    base = {"x": 6, "y": 6, "heading": 4, "stance": "left", "t_nd": "nominal",
+            "lateral": "none", "req": "east", "prev": "east", "step": "s1", "turn": "none",
+            "dz": "flat"}
+    ok = dict(base, x=8, stance="right")
+    assert rho(game.sys_safety, base, ok)
+    assert not rho(game.sys_safety, base, dict(ok, y=0))      # north band: neither entry nor exit
+    assert rho(game.sys_safety, base, dict(ok, y=0, req="north"))  # ... unless it is the exit
+    assert not rho(game.sys_safety, base, dict(ok, y=0, x=11, req="north"))  # corner
+    # eqs. 3.1-3.2: a turn starting at a cardinal heading: outward → medium2 (4th), inward →
+    # small2 (2nd shortest)
+    assert (spec.inward, spec.outward) == ("s2", "m2")
+    right_from_left_stance = dict(ok, stance="left", turn="right")
+    assert rho(game.sys_safety, base, dict(right_from_left_stance, step="m2"))
+    assert not rho(game.sys_safety, base, dict(right_from_left_stance, step="s1"))
+    assert rho(game.sys_safety, base, dict(ok, stance="left", turn="left", step="s2"))
+    # a turn once begun goes on in the same direction
+    mid = dict(base, heading=5, turn="right", step="m2")
+    assert not rho(game.sys_safety, mid, dict(mid, x=8, stance="right", heading=6, turn="none"))
+    assert rho(game.sys_safety, mid, dict(mid, x=8, stance="right", heading=6, turn="right",
+                                          step="s1"))
+
+
+def test_the_action_planner_needs_no_uturns_and_a_library() -> None:
+    with pytest.raises(StrideError) as err:
+        action_spec(mission(uturns=""))
+    assert "no uturns" in str(err.value.diagnostics[0].hint)
+    text = MISSION.format(n=12, cell=1.2, uturns="no uturns").replace("  keyframes kf\n", "")
+    with pytest.raises(StrideError) as err2:
+        action_spec(parse_mission(text, "m.stride"))
+    assert "keyframe library" in err2.value.diagnostics[0].message
+    bad = MISSION.format(n=12, cell=1.2, uturns="no uturns").replace(
+        "heading left 22.5 deg, none 0 deg, right -22.5 deg", "heading left 20 deg, none 0 deg")
+    with pytest.raises(StrideError) as err3:
+        action_spec(parse_mission(bad, "m.stride"))
+    assert "22.5" in err3.value.diagnostics[0].message
+
+
+def test_stairs_terrain_profiles() -> None:
+    from stride.compiler.abstractions.action.terrain import terrain_of
+    from stride.dsl.diagnostics import DiagnosticBag
+
+    m = parse_mission(open("examples/ch3_pick_and_place.stride").read(), "ch3.stride")
+    assert m.grid is not None
+    bag = DiagnosticBag()
+    t = terrain_of(m.grid, 26, bag)
+    assert not bag.has_errors
+    stairs = t.profile(t.by_cell[(4, 2)])
+    assert stairs.east == 600 and stairs.heights[0] == 0       # 0 m floor → 0.6 m floor
+    assert sorted(set(stairs.heights)) == [0, 200, 400, 600]  # three 0.2 m risers
+    assert t.height(m.grid, (5, 2), 3) == pytest.approx(0.6)
+    assert m.grid.ground((4, 2)) == pytest.approx(0.3)

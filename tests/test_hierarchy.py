@@ -1,0 +1,79 @@
+"""The online hierarchy (runtime/hierarchy) on a small world: both controllers synthesised,
+certified and emitted, then walked for hypothesis-drawn obstacle paths.  The structural
+guarantees must hold on every path: no collision (coarse and continuous), every crossing is
+the one the navigation planner asked for, the action planner's assumptions are never broken
+(every reported outcome is one the game models), pick-up and drop-off are visited."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from stride.runtime.hierarchy import RunConfig, planners, run
+
+MISSION = """mission hier
+world w {
+  cell 1.2 m
+  fine 12 x 12
+  map \"\"\"
+    .....
+    .#.#.
+    .....
+  \"\"\"
+}
+obstacle bot {
+  start (3, 2)
+  moves 1
+  avoids stopped robot
+  eventually leaves beyond 2 cells
+}
+keyframes kf {
+  step_length s1 0.1 m, s2 0.12 m, m1 0.15 m, m2 0.18 m
+  heading left 22.5 deg, none 0 deg, right -22.5 deg
+  step_height flat 0 m
+  lateral dy1 0.05 m, dy2 0.14 m
+  b_safety 0.2 m
+}
+agent cassie : biped {
+  start (0, 0) heading east
+  no uturns
+  keyframes kf
+  task visit (3, 0) then (0, 2) forever
+}
+"""
+
+
+@pytest.fixture(scope="module")
+def compiled(tmp_path_factory: pytest.TempPathFactory):
+    d = tmp_path_factory.mktemp("hier")
+    path = d / "hier.stride"
+    path.write_text(MISSION)
+    return planners(path, d / "controllers")
+
+
+STRUCTURAL = ("crossed", "navigation planner puts", "assumptions were broken", "models ±1")
+
+
+@pytest.mark.slow
+@settings(max_examples=4, deadline=None)
+@given(seed=st.integers(0, 10_000), push=st.sampled_from([0.0, 0.2]))
+def test_hierarchy_runs_are_collision_free(compiled, seed: int, push: float) -> None:
+    log = run(compiled, RunConfig(steps=120, seed=seed, push_rate=push))
+    assert log.steps == 120
+    assert log.collisions == []
+    structural = [v for v in log.violations if any(s in v for s in STRUCTURAL)]
+    assert structural == []
+    assert log.navigation_steps > 5
+    assert log.turns > 0
+
+
+@pytest.mark.slow
+def test_controllers_are_certified_and_reused(compiled, tmp_path: Path) -> None:
+    assert compiled.nodes["action"] > 100 and compiled.nodes["navigation"] > 10
+    # both JSON files carry the certified controller; a second call reuses them
+    again = planners(Path(compiled.mission.file), Path(compiled.mission.file).parent /
+                     "controllers")
+    assert again.seconds == {}
+    assert again.nodes == compiled.nodes
