@@ -20,7 +20,7 @@ from pathlib import Path
 
 REPORTS = Path(__file__).resolve().parent / "reports"
 BENCHMARKS = ("gridworld", "thesis_specs", "bdd_backends", "mission_language", "controllers",
-              "locomotion", "robots", "coordination", "belief")
+              "locomotion", "robots", "coordination", "belief", "action_planner")
 """Benchmark modules, run in this order (the GR(1) engine's first)."""
 
 
