@@ -77,6 +77,8 @@ class RunLog:
     navigation_steps: int = 0
     violations: list[str] = field(default_factory=list)
     collisions: list[str] = field(default_factory=list)
+    coarse_collisions: list[str] = field(default_factory=list)
+    """Navigation-level: the robot's cell equal to an obstacle's cell at a navigation step."""
     max_reach: float = 0.0
     """Largest foot-to-waypoint distance |Δy1 + Δy2| of any step (Definition 2.1.3)."""
     over_b_safety: int = 0
@@ -91,7 +93,7 @@ class RunLog:
 
     @property
     def ok(self) -> bool:
-        return not self.violations and not self.collisions
+        return not self.violations and not self.collisions and not self.coarse_collisions
 
 
 class Hierarchy:
@@ -144,9 +146,13 @@ class Hierarchy:
                       for i, a in enumerate("xy")}
             if info.successor(nav.node, info.input_code(inputs)) is not None:
                 out = nav.step(inputs)
+                robot = (out[f"{self.agent.name}.x"], out[f"{self.agent.name}.y"])
                 for n, q in zip(names, combo, strict=True):
                     obs[n] = q
                     self.log.obstacles[n].append((t, *self.cell_centre(q)))
+                    if q == robot:
+                        self.log.coarse_collisions.append(
+                            f"t = {t:.2f} s: {n} and the robot share the cell {q}")
                 self.log.navigation_steps += 1
                 return out
         raise AssumptionViolation("no obstacle move satisfies the navigation assumptions")
@@ -167,13 +173,12 @@ class Hierarchy:
         stance, prev, terrain = "left", spec.start_side, spec.start_terrain
         staired = len(spec.terrain.profiles) > 1
         req = "stop"
-        ahead = terrain
 
         def act_inputs(t_nd: str, lateral: str) -> dict[str, object]:
             d: dict[str, object] = {"x": x, "y": y, "heading": h, "stance": stance,
                                     "t_nd": t_nd, "lateral": lateral, "req": req, "prev": prev}
             if staired:
-                d.update(terrain=terrain, ahead=ahead)
+                d["terrain"] = terrain
             return d
 
         act_out: Mapping[str, object] = act.init(act_inputs("nominal", "none"))
@@ -201,8 +206,6 @@ class Hierarchy:
                 if req == "stop":  # a stopped robot: every standing keyframe is a nav step
                     nav_out = self._nav_step(nav, obs, walker.t)
                     req = str(nav_out[f"{a}.action"])
-                    if req != "stop":
-                        ahead = self._profile_ahead(cell, req)
             else:
                 kind = "walk"
                 dh, dtheta = turns[turn]
@@ -254,10 +257,8 @@ class Hierarchy:
                     if got != cell:
                         violations.append(f"the navigation planner puts the robot at {got}, "
                                           f"the walk reached {cell}")
-                    prev, terrain = side, ahead
+                    prev, terrain = side, self.spec.terrain.by_cell.get(cell, "flat")
                     req = str(nav_out[f"{a}.action"])
-                    if req != "stop":
-                        ahead = self._profile_ahead(cell, req)
             log.com.append(res.com)
             log.feet.append((res.t0 + res.duration, res.stance_side, *res.foot))
             rec = StepRecord(k, walker.t, kind, dict(act_out), cell, (x, y, h, stance), t_nd,
@@ -275,11 +276,6 @@ class Hierarchy:
         log.visits = self._count_visits(log)
         self._collisions(log)
         return log
-
-    def _profile_ahead(self, cell: tuple[int, int], side: str) -> str:
-        dcx, dcy = DELTA[side]
-        nxt = (cell[0] + dcx, cell[1] + dcy)
-        return self.spec.terrain.by_cell.get(nxt, "flat")
 
     def _ground_at(self, cell: tuple[int, int], nx: int, ny: int) -> float:
         f = self.spec.fine

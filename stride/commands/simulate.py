@@ -95,6 +95,7 @@ def run(args: argparse.Namespace) -> int:
         rows.append({"path": k + 1, "seed": seed, "steps": log.steps, "turns": log.turns,
                      "waypoint_corrections": log.corrections, "pushes": log.pushes,
                      "navigation_steps": log.navigation_steps, "visits": log.visits,
+                     "coarse_collisions": len(log.coarse_collisions),
                      "collisions": len(log.collisions), "violations": len(log.violations),
                      "max_foot_to_waypoint_m": round(log.max_reach, 3),
                      "steps_over_b_safety": log.over_b_safety,
@@ -105,7 +106,8 @@ def run(args: argparse.Namespace) -> int:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    detail = [{"seed": lg.seed, "collisions": lg.collisions, "violations": lg.violations}
+    detail = [{"seed": lg.seed, "coarse_collisions": lg.coarse_collisions,
+               "collisions": lg.collisions, "violations": lg.violations}
               for lg in logs]
     (out / "simulate.json").write_text(json.dumps({"mission": str(path), "runs": rows,
                                                    "problems": detail}, indent=2) + "\n",
@@ -127,6 +129,6 @@ def run(args: argparse.Namespace) -> int:
               f"({len(rep.collisions)} MuJoCo contacts reported)")
     bad = [lg for lg in logs if not lg.ok]
     for lg in bad:
-        for msg in (lg.collisions + lg.violations)[:10]:
+        for msg in (lg.coarse_collisions + lg.collisions + lg.violations)[:10]:
             print(f"seed {lg.seed}: {msg}", file=sys.stderr)
     return 1 if bad else 0

@@ -9,8 +9,8 @@ Players (the thesis' naming: e_HL is the *environment*, the robot's state):
                                       nondeterministic transition flags (§3.2, Fig 3.7) env
           req ∈ {stop, north, east, south, west}   the navigation action: the exit     env
           prev ∈ {north, east, south, west}        the previous exit (entry = its opposite)
-          terrain, ahead              fine-terrain profile of this cell / of the one
-                                      req leads to (only when the world has stairs)    env
+          terrain                     fine-terrain profile of this cell, revealed at the
+                                      crossing (only when the world has stairs)        env
     a_HL  step ∈ {stand, d…}, turn ∈ {Δθ…}, dz ∈ {Δz_foot…}  from the keyframe library sys
 
 Step order (Mealy): the action a_HL chosen in the previous step is executed while the
@@ -184,7 +184,6 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     ctx.var("prev", ir.EnumDomain(SIDES), env, span)
     if staired:
         ctx.var("terrain", ir.EnumDomain(profiles), env, span)
-        ctx.var("ahead", ir.EnumDomain(profiles), env, span)
     ctx.var("heading", ir.IntDomain(0, HEADINGS - 1), env, span)
     ctx.var("stance", ir.EnumDomain(STANCE), env, span)
     ctx.var("step", ir.EnumDomain(step_names), sys, span)
@@ -267,13 +266,8 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
         ctx.env_safety(ir.Implies(ir.Not(any_cross),
                                   ir.Compare("=", _v("terrain", True), _v("terrain"))), span,
                        "the terrain changes only at a crossing")
-        ctx.env_safety(ir.Implies(any_cross, ir.Compare("=", _v("terrain", True), _v("ahead"))),
-                       span, "after a crossing the terrain is the one announced ahead")
-        ctx.env_safety(ir.Implies(ir.Compare("=", _v("req", True), _v("req")),
-                                  ir.Compare("=", _v("ahead", True), _v("ahead"))), span,
-                       "the terrain ahead changes only with the request")
-        ctx.env_safety(ir.Implies(_in("req", ("north", "south"), True),
-                                  ir.eq("ahead", FLAT, True)), span,
+        ctx.env_safety(ir.Implies(ir.Or((crossed("north", fine), crossed("south", fine))),
+                                  ir.eq("terrain", FLAT, True)), span,
                        "stairs run east–west: north and south neighbours are flat")
 
     # -- ρs ---------------------------------------------------------------------------------
