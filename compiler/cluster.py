@@ -28,10 +28,14 @@ class Clusters:
     _first: VarSet | None = None
     """The quantified variables no cluster mentions (``None`` when there are none)."""
 
+    _supports: list[frozenset[int]] = field(default_factory=list)
+    """Every part's support, when known (see :meth:`part_supports`)."""
+
     def __post_init__(self) -> None:
         if self._schedule:  # a copy made by :meth:`conjoin_first`
             return
-        supports = [self.mgr.support(p) & self.quantified for p in self.parts]
+        self._supports = [self.mgr.support(p) for p in self.parts]
+        supports = [sup & self.quantified for sup in self._supports]
         later: set[int] = set()
         schedule: list[frozenset[int]] = [frozenset()] * len(self.parts)
         for i in reversed(range(len(self.parts))):
@@ -68,7 +72,13 @@ class Clusters:
         if self._first is not None:
             schedule[0] = mgr.varset(schedule[0].vars | self._first.vars)
         return replace(self, parts=[self.parts[0] & extra, *self.parts[1:]],
-                       _schedule=schedule, _first=None)
+                       _schedule=schedule, _first=None, _supports=[])
+
+    def part_supports(self) -> list[frozenset[int]]:
+        """The variables each part mentions."""
+        if len(self._supports) != len(self.parts):
+            self._supports = [self.mgr.support(p) for p in self.parts]
+        return self._supports
 
     def exists_and(self, target: Function) -> Function:
         """∃Q. (ρ ∧ target) by early quantification."""
