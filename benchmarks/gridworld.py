@@ -277,7 +277,8 @@ def _run_once(solver: str, n: int, k: int, variant: str) -> dict[str, Any]:
 
         backend = solver.removeprefix("stride-")
         t0 = time.perf_counter()
-        result = check(gridworld(n, k, variant), backend=backend, strategy=False)
+        result = check(gridworld(n, k, variant), backend=backend, strategy=False,
+                       verdict_only=True)
         realizable = result.realizable
         seconds = time.perf_counter() - t0
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
@@ -390,8 +391,10 @@ def render(rows: list[list[Measurement]], variant_rows: list[list[Measurement]],
         "see the docstring of `benchmarks/gridworld.py` (robot visits (0,0) and (N-1,N-1) "
         "infinitely often; k obstacles, each infinitely often at Manhattan distance ≥ N-2 from "
         "both corners; no collisions or swaps).  Seconds: from building the game to the "
-        "verdict, each run in a fresh process, median of 3 when a run takes < 10 s (else 1); "
-        "RSS: peak resident set of the process (interpreter and imports included); timeout "
+        "verdict (stride: `check(..., strategy=False, verdict_only=True)`, which stops once "
+        "the initial states leave the shrinking Z; omega computes the whole winning region), "
+        "each run in a fresh process, median of 3 when a run takes < 10 s (else 1); RSS: "
+        "peak resident set of the process (interpreter and imports included); timeout "
         f"{timeout:.0f} s per run; a solver that timed out is not run on the larger sizes of "
         "the same k.  omega 0.4.0 runs on dd.cudd.  Ratios: omega seconds / stride seconds.",
         "",
