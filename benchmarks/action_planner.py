@@ -44,11 +44,24 @@ def _compile_action(path: Path) -> tuple[float, int, dict[str, float]]:
     return time.perf_counter() - t0, comp.machine.num_nodes, comp.timings
 
 
+def _authors_spec(quick: bool) -> tuple[float, int] | None:
+    spec = (ROOT.parent / "shared" / "benchmarks" / "thesis-specs" / "action" /
+            "Belief_Evasion_fine_abstraction.structuredslugs")
+    if quick or not spec.exists():
+        return None
+    from stride.compiler.emit.build import compile_file
+
+    t0 = time.perf_counter()
+    comp = compile_file(spec)
+    return time.perf_counter() - t0, comp.machine.num_nodes
+
+
 def main(quick: bool = False) -> str:
     from stride.runtime.hierarchy import RunConfig, planners, run
 
     lines = ["# Action planner and hierarchy", ""]
     repeats = 1 if quick else 3
+    world_repeats = 1  # the stairs world's game takes minutes: one measurement
     with tempfile.TemporaryDirectory() as tmp:
         flat = Path(tmp) / "ch3_flat.stride"
         flat.write_text(_flat_variant(MISSION.read_text()))
@@ -57,13 +70,16 @@ def main(quick: bool = False) -> str:
                             ("26 × 26, chapter 3 world (stairs terrain)", MISSION)):
             if quick and path is MISSION:
                 continue
-            times, nodes, timings = [], 0, {}
-            for _ in range(repeats):
+            times: list[float] = []
+            nodes, timings = 0, {}
+            for _ in range(repeats if path is flat else world_repeats):
                 sec, nodes, timings = _compile_action(path)
                 times.append(sec)
             rows.append((label, statistics.median(times), nodes, timings))
         t0 = time.perf_counter()
-        p = planners(flat if quick else MISSION, Path(tmp) / "controllers")
+        ctrl = (Path(tmp) / "controllers" if quick else
+                ROOT / "out" / MISSION.stem / "controllers")  # shared with `stride simulate`
+        p = planners(flat if quick else MISSION, ctrl)
         compile_both = time.perf_counter() - t0
         runs = []
         for seed in range(3):
@@ -71,6 +87,7 @@ def main(quick: bool = False) -> str:
             log = run(p, RunConfig(steps=200, seed=seed))
             wall = time.perf_counter() - t0
             runs.append((seed, log, wall))
+    authors = _authors_spec(quick)
     rate = statistics.median(lg.steps / w for _, lg, w in runs)
     best = min(r[1] for r in rows)
     lines += ["## Targets", "",
@@ -79,8 +96,8 @@ def main(quick: bool = False) -> str:
               "on the authors' spec)",
               f"- simulated walking: {rate:.0f} steps per wall second (target ≥ 100: "
               f"{'met' if rate >= 100 else 'NOT met'})", ""]
-    lines += ["## Action planner synthesis (median of "
-              f"{repeats}, one process, this machine)", "",
+    lines += [f"## Action planner synthesis (median of {repeats} for the flat game, "
+              f"{world_repeats} for the stairs world; one process, this machine)", "",
               "| game | solve+extract+certify+emit | nodes | encode | solve | extract | certify "
               "| emit |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label, sec, nodes, tm in rows:
@@ -92,9 +109,12 @@ def main(quick: bool = False) -> str:
               "| --- | --- | --- | --- |",
               f"| navigation ({p.mission.name}) | {p.nodes['navigation']:,} | {THESIS_NAV:,} | – |",
               f"| action | {p.nodes['action']:,} | {THESIS_ACT:,} | {SLUGS_ACT:,} |", "",
-              "(stride's own import of the authors' action spec extracts 14,377 nodes, see "
-              "`benchmarks/reports/thesis_specs.md`; the thesis' world is fully observable here, "
-              "with two obstacles each kept to a corner of its room.)", "",
+              (f"stride on the authors' own fine-grid spec: {authors[1]:,} nodes, solved, "
+               f"extracted, certified and emitted in {authors[0]:.1f} s (SLUGS: 14,379 nodes, "
+               f"{SLUGS_CPU:.0f} s CPU)." if authors else
+               "(the authors' spec is not measured in quick mode or without the shared folder)"),
+              "", "The thesis' world is fully observable here, with two obstacles each kept to a "
+              "corner of its room.", "",
               f"Both planners compiled in {compile_both:.1f} s for the runs below.", "",
               "## Simulated pick-and-place runs (200 high-level actions each, no rendering)", "",
               "| seed | steps | turns | waypoint corrections | pushes | visits | collisions | "
