@@ -72,23 +72,37 @@ def choose(p: KeyframeParams, d: float, v_c: float, dy1_c: float, dy2_c: float,
     ok = np.abs(y1 + y2) <= p.b_safety
     # viability: the same keyframe from each candidate's next apex has a safe continuation
     # (kept_next: one that also keeps b_safety)
-    viable = np.zeros_like(ok)
+    # (all candidates at once: rows = this step's candidate, columns = the next step's)
+    nxt = np.asarray(transition_safe(cand[:, None], v[None, :], d, dtheta, y2[:, None], w,
+                                     p.v_switch_max))
+    viable = nxt.any(axis=1)
     kept_next = np.zeros_like(ok)
-    for k in range(len(cand)):
-        nxt = np.asarray(transition_safe(cand[k], v, d, dtheta, y2[k], w, p.v_switch_max))
-        if not nxt.any():
-            continue
-        viable[k] = True
-        _, lat2 = _plans(d, float(cand[k]), v[nxt], float(y1[k]), float(y2[k]), dtheta, w)
-        reach2 = np.abs(np.asarray(lat2.delta_y1_n) + np.asarray(lat2.delta_y2_n))
-        kept_next[k] = bool(np.any(reach2 <= p.b_safety))
-    constrained = False
-    pick = lam
-    for tier in (ok & kept_next, ok & viable, viable):
+    rows, cols = np.nonzero(nxt & ok[:, None])
+    if len(rows):
+        vc = cand[rows]
+        rot = rotate_apex(vc, y1[rows], y2[rows], dtheta)
+        sag2 = plan_sagittal(d, np.asarray(rot.v_x, dtype=float), v[cols], w,
+                             np.asarray(rot.delta_x, dtype=float))
+        fine = np.isfinite(np.asarray(sag2.t_fhws)) & np.isfinite(np.asarray(sag2.t_shws))
+        if fine.any():
+            sub = np.nonzero(fine)[0]
+            rot_s = rotate_apex(vc[sub], y1[rows][sub], y2[rows][sub], dtheta)
+            sag_s = plan_sagittal(d, np.asarray(rot_s.v_x, dtype=float), v[cols][sub], w,
+                                  np.asarray(rot_s.delta_x, dtype=float))
+            lat2 = plan_lateral(sag_s, rot_s)
+            reach2 = np.abs(np.asarray(lat2.delta_y1_n) + np.asarray(lat2.delta_y2_n))
+            good_rows = rows[sub][reach2 <= p.b_safety]
+            kept_next[np.unique(good_rows)] = True
+    constrained = bool((ok & viable).any())
+    reach = np.abs(y1 + y2)
+    for tier in (ok & kept_next, ok & viable):
         if tier.any():
-            pick, constrained = np.where(tier, lam, np.inf), bool((tier & ok).any())
+            k = int(np.argmin(np.where(tier, lam, np.inf)))
             break
-    k = int(np.argmin(pick))
+    else:
+        # nothing keeps b_safety: the viable velocity with the smallest foot-to-waypoint
+        # distance (never a diverging lateral plan for the sake of λ)
+        k = int(np.argmin(np.where(viable, reach, np.inf) if viable.any() else reach))
     one = np.array([cand[k]])
     sag_k, lat_k = _plans(d, v_c, one, dy1_c, dy2_c, dtheta, w)
     return Choice(float(cand[k]), float(y1[k]), float(y2[k]), float(lam[k]), sag_k, lat_k,

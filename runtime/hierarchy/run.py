@@ -144,7 +144,10 @@ class Hierarchy:
         for combo in combos:
             inputs = {f"{n}.{a}": q[i] for n, q in zip(names, combo, strict=True)
                       for i, a in enumerate("xy")}
-            if info.successor(nav.node, info.input_code(inputs)) is not None:
+            succ = info.successor(nav.node, info.input_code(inputs))
+            # a move after which the environment has no legal move left breaks an assumption
+            # one step later (e.g. 'assume always o.x <= 1' read on the current state)
+            if succ is not None and info.trans[succ]:
                 out = nav.step(inputs)
                 robot = (out[f"{self.agent.name}.x"], out[f"{self.agent.name}.y"])
                 for n, q in zip(names, combo, strict=True):
