@@ -65,22 +65,26 @@ def main(quick: bool = False) -> str:
     with tempfile.TemporaryDirectory() as tmp:
         flat = Path(tmp) / "ch3_flat.stride"
         flat.write_text(_flat_variant(MISSION.read_text()))
-        rows = []
-        for label, path in (("26 × 26, flat (no terrain variables)", flat),
-                            ("26 × 26, chapter 3 world (stairs terrain)", MISSION)):
-            if quick and path is MISSION:
-                continue
-            times: list[float] = []
-            nodes, timings = 0, {}
-            for _ in range(repeats if path is flat else world_repeats):
-                sec, nodes, timings = _compile_action(path)
-                times.append(sec)
-            rows.append((label, statistics.median(times), nodes, timings))
-        t0 = time.perf_counter()
-        ctrl = (Path(tmp) / "controllers" if quick else
-                ROOT / "out" / MISSION.stem / "controllers")  # shared with `stride simulate`
-        p = planners(flat if quick else MISSION, ctrl)
-        compile_both = time.perf_counter() - t0
+        rows: list[tuple[str, float, int, dict[str, float]]] = []
+        if quick:  # one compile of the flat game: the planners' own timing is the measurement
+            t0 = time.perf_counter()
+            p = planners(flat, Path(tmp) / "controllers")
+            compile_both = time.perf_counter() - t0
+            rows.append(("26 × 26, flat (no terrain variables)", p.seconds["action"],
+                         p.nodes["action"], {}))
+        else:
+            for label, path in (("26 × 26, flat (no terrain variables)", flat),
+                                ("26 × 26, chapter 3 world (stairs terrain)", MISSION)):
+                times: list[float] = []
+                nodes, timings = 0, {}
+                for _ in range(repeats if path is flat else world_repeats):
+                    sec, nodes, timings = _compile_action(path)
+                    times.append(sec)
+                rows.append((label, statistics.median(times), nodes, timings))
+            t0 = time.perf_counter()
+            # shared with `stride simulate`: reused while the mission is unchanged
+            p = planners(MISSION, ROOT / "out" / MISSION.stem / "controllers")
+            compile_both = time.perf_counter() - t0
         runs = []
         for seed in range(3):
             t0 = time.perf_counter()
