@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import hashlib
 import statistics
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -44,14 +45,14 @@ def two_obstacles(mode: str) -> str:
     """The one-obstacle mission with a second obstacle and ``belief MODE`` (module doc)."""
     text = ONE.read_text(encoding="utf-8")
     text = text.replace("mission belief_cdc", f"mission belief_cdc_two_{mode}")
-    text = text.replace("belief joint", f"belief {mode}")
+    text = text.replace("\nbelief joint\n", f"\nbelief {mode}\n")
     text = text.replace("  eventually leaves beyond 2 cells\n", "")
     text = text.replace("agent cassie", "obstacle other {\n  start l41\n  moves 1\n"
                         "  avoids stopped robot\n}\n\nagent cassie")
     text = text.replace("  task visit pickup then dropoff forever\n",
                         "  task visit pickup then dropoff forever\n"
                         "  assume always eventually !mover.seen & !other.seen\n")
-    assert text.count("obstacle ") == 2 and f"belief {mode}" in text
+    assert text.count("\nobstacle ") == 2 and f"\nbelief {mode}\n" in text
     return text
 
 
@@ -82,11 +83,16 @@ def end_to_end(text: str, name: str) -> dict[str, object]:
             "files": sorted(compiled.files)}
 
 
+def _say(message: str) -> None:
+    print(f"[belief] {message}", file=sys.stderr, flush=True)
+
+
 def main(quick: bool) -> str:
     repeat = 1 if quick else 3
     one_text = ONE.read_text(encoding="utf-8")
     lines = ["# Belief game (thesis §3.4.1, §3.5, §3.6.4)", ""]
 
+    _say(f"one obstacle: parse → verdict, {repeat} run(s)")
     t_one, out = _median(lambda: solve_text(one_text, str(ONE)), repeat)
     game_one, res_one = out  # type: ignore[misc]
     slugsin = to_slugsin(game_one)
@@ -94,6 +100,7 @@ def main(quick: bool) -> str:
     def imported() -> CheckResult:
         return check(parse_slugsin(slugsin, "belief_cdc.slugsin"), strategy=False)
 
+    _say(f"one obstacle: exported slugsin ({len(slugsin)} characters), import → verdict")
     t_import, res_import = _median(imported, repeat)
     assert isinstance(res_import, CheckResult)
     same = res_import.realizable == res_one.realizable
@@ -103,8 +110,11 @@ def main(quick: bool) -> str:
     e2e: dict[str, object] | None = None
     joint_solve = indiv_solve = None
     if not quick:
+        _say("two obstacles, joint belief: end to end (minutes)")
         e2e = end_to_end(two_obstacles("joint"), "belief_cdc_two_joint.stride")
+        _say(f"  end to end {float(e2e['seconds']):.1f} s; joint parse → verdict")  # type: ignore[arg-type]
         joint_solve, jres = _median(lambda: solve_text(two_obstacles("joint"), "j.stride"), 1)
+        _say(f"  joint {joint_solve:.1f} s; individual beliefs: parse → verdict")
         indiv_solve, ires = _median(lambda: solve_text(two_obstacles("individual"),
                                                        "i.stride"), 1)
         rows += [("two obstacles, joint belief, parse → verdict", joint_solve,
