@@ -106,12 +106,13 @@ def main(quick: bool = False) -> str:
               "| emit |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label, sec, nodes, tm in rows:
         lines.append(f"| {label} | {sec:.1f} s | {nodes:,} | " + " | ".join(
-            f"{tm.get(k, float('nan')):.1f} s" for k in ("encode", "solve", "extract",
-                                                       "certify", "emit")) + " |")
+            f"{tm[k]:.1f} s" if k in tm else "–" for k in ("encode", "solve", "extract",
+                                                          "certify", "emit")) + " |")
     lines += ["", "## Automaton sizes", "",
               "| planner | stride | thesis | SLUGS on the authors' spec |",
               "| --- | --- | --- | --- |",
-              f"| navigation ({p.mission.name}) | {p.nodes['navigation']:,} | {THESIS_NAV:,} | – |",
+              f"| navigation ({'flat variant of ' if quick else ''}{p.mission.name}) | "
+              f"{p.nodes['navigation']:,} | {THESIS_NAV:,} | – |",
               f"| action | {p.nodes['action']:,} | {THESIS_ACT:,} | {SLUGS_ACT:,} |", "",
               (f"stride on the authors' own fine-grid spec: {authors[1]:,} nodes, solved, "
                f"extracted, certified and emitted in {authors[0]:.1f} s (SLUGS: 14,379 nodes, "
