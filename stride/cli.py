@@ -64,6 +64,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return 0
+    except OSError as err:
+        # a path the user gave cannot be read or written (an output directory that is a
+        # file, a full disk, no permission): say which and why, without a traceback
+        where = f" '{err.filename}'" if err.filename else ""
+        print(render_all([Diagnostic.error(
+            f"cannot use{where}: {err.strerror or err}",
+            hint="check the paths given on the command line (an output directory must not "
+                 "be an existing file) and their permissions",
+        )], colour=use_colour(sys.stderr)), file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -43,3 +43,25 @@ def test_mission_without_keyframes(capsys: pytest.CaptureFixture[str], tmp_path:
     assert code == 2
     assert "m.stride:8:1: error: agent 'a' has no keyframe library" in err
     assert "Traceback" not in err
+
+
+def test_agent_that_is_not_a_biped(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    m = tmp_path / "w.stride"
+    m.write_text('mission w\nworld w {\n  cell 2.7 m\n  map """\n    ...\n  """\n}\n'
+                 "agent a : wheeled {\n  start (0, 0) heading east\n"
+                 "  task visit (2, 0) then (0, 0) forever\n}\n")
+    code, err = run(["simulate", str(m), "-q", "--controllers", str(tmp_path / "c")], capsys)
+    assert code == 2
+    assert "w.stride:8:1: error: stride simulate walks a biped, but agent 'a' is a wheeled" in err
+
+
+def test_output_directory_that_is_a_file(capsys: pytest.CaptureFixture[str],
+                                         tmp_path: Path) -> None:
+    """A file-system error is a diagnostic naming the path (here from `stride coordinate`,
+    whose run is quick; every command shares the CLI's handler)."""
+    taken = tmp_path / "taken"
+    taken.write_text("not a directory\n")
+    code, err = run(["coordinate", "examples/coop_case1.stride", "--out", str(taken),
+                     "--steps", "2", "-q"], capsys)
+    assert code == 2 and "Traceback" not in err
+    assert f"cannot use '{taken}'" in err and "must not be an existing file" in err

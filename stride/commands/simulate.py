@@ -59,6 +59,24 @@ def _bar(prefix: str) -> object:
     return show
 
 
+def _require_biped(path: Path) -> None:
+    """The hierarchy walks Cassie: a mission whose agent is not a biped is refused at its
+    line before anything is synthesised."""
+    from stride.dsl.check import parse_mission
+
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise StrideError(Diagnostic.error(f"cannot read mission file '{path}': {err}")) from None
+    mission = parse_mission(text, str(path))
+    for agent in mission.agents:
+        if agent.kind != "biped":
+            raise StrideError(Diagnostic.error(
+                f"stride simulate walks a biped, but agent '{agent.name}' is a {agent.kind}",
+                agent.span, hint="declare the agent as 'agent NAME : biped' or use "
+                                 "stride coordinate for a team with other kinds"))
+
+
 def run(args: argparse.Namespace) -> int:
     from stride.runtime.hierarchy import RunConfig, planners
     from stride.runtime.hierarchy import run as run_hierarchy
@@ -75,6 +93,7 @@ def run(args: argparse.Namespace) -> int:
     if path.suffix != ".stride":
         raise StrideError(Diagnostic.error(
             f"'{path}' is not a mission file", hint="stride simulate reads .stride missions"))
+    _require_biped(path)
     stem = path.stem
     out = Path(args.output or Path("out") / stem / "simulate")
     ctrl_dir = Path(args.controllers or Path("out") / stem / "controllers")
@@ -84,7 +103,8 @@ def run(args: argparse.Namespace) -> int:
     say(f"navigation planner {p.nodes['navigation']} nodes, action planner "
         f"{p.nodes['action']} nodes ({args.backend} tables)")
     logs = []
-    rows = []
+    rows: list[dict[str, object]] = []
+    timings: list[dict[str, object]] = []
     for k in range(args.paths):
         seed = args.seed + k
         cfg = RunConfig(steps=args.steps, seed=seed, push_rate=args.push_rate)
@@ -98,9 +118,9 @@ def run(args: argparse.Namespace) -> int:
                      "coarse_collisions": len(log.coarse_collisions),
                      "collisions": len(log.collisions), "violations": len(log.violations),
                      "max_foot_to_waypoint_m": round(log.max_reach, 3),
-                     "steps_over_b_safety": log.over_b_safety,
-                     "wall_seconds": round(wall, 3),
-                     "steps_per_second": round(log.steps / max(wall, 1e-9), 1)})
+                     "steps_over_b_safety": log.over_b_safety})
+        timings.append({"path": k + 1, "wall_seconds": round(wall, 3),
+                        "steps_per_second": round(log.steps / max(wall, 1e-9), 1)})
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "simulate.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
@@ -112,11 +132,13 @@ def run(args: argparse.Namespace) -> int:
     (out / "simulate.json").write_text(json.dumps({"mission": str(path), "runs": rows,
                                                    "problems": detail}, indent=2) + "\n",
                                        encoding="utf-8")
+    # wall times vary run to run: kept apart, so the log itself is byte-identical
+    (out / "timings.json").write_text(json.dumps(timings, indent=2) + "\n", encoding="utf-8")
     pic = figure(p.mission, logs, out / "figure_3_4a.png")
     print("path  steps  turns  waypoint corrections  collisions  violations  steps/s")
-    for r in rows:
+    for r, tm in zip(rows, timings, strict=True):
         print(f"{r['path']:>4}  {r['steps']:>5}  {r['turns']:>5}  {r['waypoint_corrections']:>20}"
-              f"  {r['collisions']:>10}  {r['violations']:>10}  {r['steps_per_second']:>7}")
+              f"  {r['collisions']:>10}  {r['violations']:>10}  {tm['steps_per_second']:>7}")
     print(f"wrote {out / 'simulate.csv'}, {out / 'simulate.json'}, {pic}")
     if args.render:
         from stride.runtime.hierarchy.scene import scene_frames
@@ -124,9 +146,22 @@ def run(args: argparse.Namespace) -> int:
 
         lib = p.mission.keyframes[p.mission.agents[0].keyframes or ""]
         frames = scene_frames(logs[0], lib.library.h_apex)  # type: ignore[attr-defined]
-        rep = play(p.mission, frames, render_dir=args.render)
+        from stride.runtime.robots.render import RenderError
+
+        try:
+            rep = play(p.mission, frames, render_dir=args.render)
+        except RenderError as err:
+            raise StrideError(Diagnostic.error(
+                f"cannot render: {err}",
+                hint="offscreen rendering needs EGL or OSMesa (MUJOCO_GL=egl|osmesa); "
+                     "run without --render to simulate only")) from None
         print(f"rendered {rep.frames} frames into {args.render} "
-              f"({len(rep.collisions)} MuJoCo contacts reported)")
+              f"({len(rep.collisions)} MuJoCo contacts between robots and walls/obstacles)")
+        for frame, a, b, depth in rep.collisions[:10]:
+            print(f"MuJoCo playback, frame {frame}: {a} touches {b} ({depth * 1000:.1f} mm)",
+                  file=sys.stderr)
+        if rep.collisions:
+            return 1
     bad = [lg for lg in logs if not lg.ok]
     for lg in bad:
         for msg in (lg.coarse_collisions + lg.collisions + lg.violations)[:10]:
