@@ -21,7 +21,8 @@ from stride.dsl.world import DEFAULT_LEGEND, KINDS, Cell, Grid
 
 HEADINGS = ("north", "east", "south", "west")
 AGENT_KINDS = ("biped", "quadcopter", "wheeled", "ground")
-"""``ground`` is the earlier name of ``wheeled`` and stays accepted."""
+"""``ground`` is the earlier name of ``wheeled`` and stays accepted (read as ``wheeled``)."""
+KIND_ALIASES = {"ground": "wheeled"}
 CAPABILITIES = ("push", "sense", "fly", "grab")
 
 
@@ -471,7 +472,8 @@ class Checker:
             if ob.start == start:
                 self.bag.error(f"agent '{ad.name.text}' starts on obstacle '{ob.name}'",
                                ad.start.span, notes=[Note("the obstacle starts here", ob.span)])
-        m.agents.append(Agent(ad.name.text, ad.kind.text, start, heading, ad.span,
+        kind = KIND_ALIASES.get(ad.kind.text, ad.kind.text)
+        m.agents.append(Agent(ad.name.text, kind, start, heading, ad.span,
                               ad.start.span, tuple(tasks), ad.formulas, ad.no_u_turns, ad.sees,
                               tuple(c.text for c in ad.capabilities),
                               ad.keyframes.text if ad.keyframes else None,
@@ -554,7 +556,8 @@ class Checker:
                 cells.append(more)
         if c is not None:
             m.resolvables.append(Resolvable(rd.name.text, c, rd.span,
-                                            tuple(b.text for b in rd.blocks), resolved,
+                                            tuple(KIND_ALIASES.get(b.text, b.text)
+                                                  for b in rd.blocks), resolved,
                                             tuple(cells),
                                             rd.actually.text if rd.actually else "free"))
 

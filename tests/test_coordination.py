@@ -357,3 +357,26 @@ def test_a_door_pushed_open_on_the_way_asks_nothing() -> None:
     assert (agent, obstacle, cell) == ("cassie", "door_8_3", 47) and "on its way" in text_
     t = r.team
     assert t.grid.cell_of(47) in r.cells("quad")  # the quadcopter flew through it later
+
+
+def test_objective_stack_resolutions_out_of_order() -> None:
+    """Algorithm 2's stack restores by obstacle: resolving the outer obstacle of a chain first
+    keeps the current objectives, and the inner one's later pop restores those from before
+    both violations."""
+    from stride.compiler.abstractions.multiagent import Patrol
+    from stride.runtime.coordination.tasks import Objective, ObjectiveStack
+
+    def objectives(k: int) -> dict[str, Objective]:
+        return {"a": Objective(Patrol((k, 0), (k, 1)))}
+
+    stack = ObjectiveStack()
+    stack.push(objectives(0), "outer")
+    stack.push(objectives(1), "inner")
+    assert stack.resolve("outer", objectives(2)) == objectives(2)
+    assert len(stack) == 1
+    assert stack.resolve("inner", objectives(2)) == objectives(0)
+    assert len(stack) == 0
+    stack.push(objectives(0), "outer")
+    stack.push(objectives(1), "inner")
+    assert stack.resolve("inner", objectives(2)) == objectives(1)
+    assert stack.resolve("outer", objectives(1)) == objectives(0)

@@ -193,3 +193,14 @@ def test_cell_index_in_formulas_and_gravity_unit() -> None:
     assert len(user) == 1 and user[0].span.line == 17
     text = errors(mission(body.replace("l12", "l28")))
     assert re.search(r"^m\.stride:17:31: error: cell l28 is outside the 7×4 map$", text, re.M), text
+
+
+def test_ground_is_read_as_wheeled_for_agents_and_blocks() -> None:
+    """``ground`` is the older name of ``wheeled``: an agent written either way is blocked by
+    a resolvable that lists either name (eq. 4.3 looks at one kind, not two spellings)."""
+    m = parse_mission(GOOD.replace("agent r : biped", "agent r : ground"), "g.stride")
+    assert m.agents[0].kind == "wheeled"
+    text = GOOD.replace("agent r : biped", "agent r : wheeled") + (
+        "resolvable box at (1, 2) {\n  blocks ground\n  resolved by push at (1, 1)\n}\n")
+    m = parse_mission(text, "g.stride")
+    assert [r.blocks for r in m.resolvables] == [("wheeled",)]

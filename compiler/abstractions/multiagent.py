@@ -89,8 +89,7 @@ class Resolvable:
     def blocks(self, agent: TeamAgent) -> bool:
         """Eq. 4.3: r is an obstacle for p iff c_r ∉ C_p (and p is of a listed kind)."""
         return self.capability not in agent.capabilities and (
-            not self.blocks_kinds or agent.kind in self.blocks_kinds
-            or (agent.kind == "wheeled" and "ground" in self.blocks_kinds))
+            not self.blocks_kinds or agent.kind in self.blocks_kinds)
 
 
 @dataclass(frozen=True)

@@ -41,18 +41,37 @@ Objectives = dict[str, Objective]
 
 
 class ObjectiveStack:
-    """φ_stack of Algorithm 2."""
+    """φ_stack of Algorithm 2.  Each entry is tagged with the obstacle whose violation pushed
+    it, so resolutions that come out of order (an outer obstacle of a chain resolved before
+    the inner one) restore the right objectives."""
 
     def __init__(self) -> None:
-        self._items: list[Objectives] = []
+        self._items: list[tuple[str, Objectives]] = []
 
-    def push(self, objectives: Objectives) -> None:
-        self._items.append(dict(objectives))
+    def push(self, objectives: Objectives, obstacle: str = "") -> None:
+        self._items.append((obstacle, dict(objectives)))
 
     def pop(self) -> Objectives:
         if not self._items:
             raise IndexError("pop from an empty objective stack")
-        return self._items.pop()
+        return self._items.pop()[1]
+
+    def resolve(self, obstacle: str, current: Objectives) -> Objectives:
+        """The objectives once ``obstacle`` is resolved.  On top of the stack: pop them.
+        Deeper (the agents are still busy with a later obstacle): the current objectives stay,
+        and the entry pushed above it — saved while this obstacle was being resolved — takes
+        over what this one saved, so popping it later restores the objectives from before
+        both violations."""
+        where = [k for k, (tag, _) in enumerate(self._items) if tag == obstacle]
+        if not where:
+            raise IndexError(f"no objectives were pushed for obstacle '{obstacle}'")
+        k = where[-1]
+        if k == len(self._items) - 1:
+            return self._items.pop()[1]
+        above_tag, _ = self._items[k + 1]
+        self._items[k + 1] = (above_tag, self._items[k][1])
+        del self._items[k]
+        return dict(current)
 
     def __len__(self) -> int:
         return len(self._items)
@@ -72,7 +91,8 @@ class Resynthesis:
                      scouts: dict[str, bool]) -> Objectives:
         """Push the current objectives (with the pending targets) and give the blocked agent
         and the helper their new ones; returns the new objectives."""
-        self.stack.push({a: Objective(o.patrol, scouts[a]) for a, o in self.objectives.items()})
+        self.stack.push({a: Objective(o.patrol, scouts[a]) for a, o in self.objectives.items()},
+                        request.obstacle.name)
         helper = self.objectives[request.helper]
         self.objectives[request.blocked] = Objective(Patrol(blocked_cell, blocked_cell))
         self.objectives[request.helper] = Objective(Patrol(request.cell, helper.patrol.a))
@@ -80,7 +100,7 @@ class Resynthesis:
 
     def on_resolved(self, obstacle: Resolvable, outcome: str) -> Objectives:
         """Pop the objectives the resolution restores."""
-        self.objectives = self.stack.pop()
+        self.objectives = self.stack.resolve(obstacle.name, self.objectives)
         return dict(self.objectives)
 
 
