@@ -42,10 +42,23 @@ def read_mission(path: str | Path) -> tuple[Mission, str]:
     return parse_mission(text, str(path)), hashlib.sha256(text.encode()).hexdigest()
 
 
+def _compiler_mtime() -> float:
+    """The newest modification time of the compiler's sources (and the language's)."""
+    import stride.compiler
+    import stride.dsl
+
+    roots = [Path(stride.compiler.__file__).parent, Path(stride.dsl.__file__).parent]
+    return max(f.stat().st_mtime for root in roots for f in root.rglob("*")
+               if f.suffix in (".py", ".lark", ".j2"))
+
+
 def _fresh(json_path: Path, digest: str) -> bool:
+    """A cached controller is reused while its mission is unchanged (same SHA-256) and no
+    compiler source is newer than it (a changed lowering would give another game)."""
     try:
         meta = json.loads(json_path.read_text(encoding="utf-8"))
-        return bool(meta["stride"]["provenance"]["source_sha256"] == digest)
+        same = bool(meta["stride"]["provenance"]["source_sha256"] == digest)
+        return same and json_path.stat().st_mtime >= _compiler_mtime()
     except (OSError, ValueError, KeyError, TypeError):
         return False
 

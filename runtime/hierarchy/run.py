@@ -93,7 +93,10 @@ class RunLog:
 
     @property
     def ok(self) -> bool:
-        return not self.violations and not self.collisions and not self.coarse_collisions
+        """No collision, no violation, and every step within b_safety (Definition 2.1.3 is one
+        of the safety criteria, so a step beyond it fails the run too)."""
+        return (not self.violations and not self.collisions and not self.coarse_collisions
+                and self.over_b_safety == 0)
 
 
 class Hierarchy:
@@ -199,83 +202,87 @@ class Hierarchy:
         steps_d = dict(spec.steps)
         turns = {n: (dh, th) for n, dh, th in spec.turns}
         heights = dict(spec.heights)
-        for k in range(cfg.steps):
-            step, turn, dz = str(act_out["step"]), str(act_out["turn"]), str(act_out["dz"])
-            t_nd, lateral = "nominal", "none"
-            violations: list[str] = []
-            if step == "stand":
-                res = walker.stand(cfg.stand_seconds)
-                kind = "stand"
-                if req == "stop":  # a stopped robot: every standing keyframe is a nav step
-                    nav_out = self._nav_step(nav, obs, walker.t)
-                    req = str(nav_out[f"{a}.action"])
-            else:
-                kind = "walk"
-                dh, dtheta = turns[turn]
-                h2 = (h + dh) % 16
-                dx, dy = spec.delta(h2, step)
-                nx, ny = x + dx, y + dy
-                straight = dh == 0
-                completes = dh != 0 and h2 in CARDINAL.values()
-                push = None
-                if straight and self.rng.random() < cfg.push_rate:
-                    push = Push(self.rng.uniform(0.3, 0.8), self.rng.uniform(*cfg.push_gain))
-                    log.pushes += 1
-                target = self.world(cell, nx, ny)
-                ground = self._ground_at(cell, nx, ny)
-                res = walker.step(steps_d[step], dtheta, heights[dz] / 1000.0, target, ground,
-                                  push)
-                violations += res.violations
-                log.max_reach = max(log.max_reach, res.reach)
-                if res.reach > params.b_safety + 1e-9:
-                    log.over_b_safety += 1
-                if res.recovery_shift:
-                    t_nd = "forward" if res.recovery_shift > 0 else "backward"
-                    if abs(res.recovery_shift) > 1:
-                        violations.append(f"eq. 3.3 moved the foot {res.recovery_shift} fine "
-                                          "cells; the action planner models ±1")
-                elif completes and not res.tracking_ok:
-                    # the foot drifted to lateral_side (+1 = left of the heading)
-                    lateral = "left" if res.lateral_side > 0 else "right"
-                if t_nd != "nominal" or lateral != "none":
-                    sx, sy = spec.shift(h2, t_nd, lateral)
-                    nx, ny = nx + sx, ny + sy
-                    self._re_anchor(walker, res, self.world(cell, nx, ny))
-                    log.corrections += 1
-                if dh != 0 and h in CARDINAL.values():
-                    log.turns += 1
-                fine = spec.fine
-                side = fine.crossing(x, y, nx % fine.cols, ny % fine.rows) if (
-                    nx, ny) != (nx % fine.cols, ny % fine.rows) else None
-                x, y, h, stance = nx % fine.cols, ny % fine.rows, h2, (
-                    "right" if stance == "left" else "left")
-                if side is not None:
-                    if side != req:
-                        violations.append(f"crossed {side} while the request was {req}")
-                    dcx, dcy = DELTA[side]
-                    cell = (cell[0] + dcx, cell[1] + dcy)
-                    log.robot_cells.append((walker.t, cell))
-                    nav_out = self._nav_step(nav, obs, walker.t)
-                    got = (nav_out[f"{a}.x"], nav_out[f"{a}.y"])
-                    if got != cell:
-                        violations.append(f"the navigation planner puts the robot at {got}, "
-                                          f"the walk reached {cell}")
-                    prev, terrain = side, self.spec.terrain.by_cell.get(cell, "flat")
-                    req = str(nav_out[f"{a}.action"])
-            log.com.append(res.com)
-            log.feet.append((res.t0 + res.duration, res.stance_side, *res.foot))
-            rec = StepRecord(k, walker.t, kind, dict(act_out), cell, (x, y, h, stance), t_nd,
-                             lateral, req, violations)
-            log.records.append(rec)
-            log.violations += [f"step {k}: {v}" for v in violations]
-            try:
-                act_out = act.step(act_inputs(t_nd, lateral))
-            except AssumptionViolation as err:
-                log.violations.append(f"step {k}: the action planner's assumptions were broken: "
-                                      f"{err}")
-                break
-            if progress:
-                progress(k + 1, cfg.steps)
+        try:
+            for k in range(cfg.steps):
+                step, turn, dz = str(act_out["step"]), str(act_out["turn"]), str(act_out["dz"])
+                t_nd, lateral = "nominal", "none"
+                violations: list[str] = []
+                if step == "stand":
+                    res = walker.stand(cfg.stand_seconds)
+                    kind = "stand"
+                    if req == "stop":  # a stopped robot: every standing keyframe is a nav step
+                        nav_out = self._nav_step(nav, obs, walker.t)
+                        req = str(nav_out[f"{a}.action"])
+                else:
+                    kind = "walk"
+                    dh, dtheta = turns[turn]
+                    h2 = (h + dh) % 16
+                    dx, dy = spec.delta(h2, step)
+                    nx, ny = x + dx, y + dy
+                    straight = dh == 0
+                    completes = dh != 0 and h2 in CARDINAL.values()
+                    push = None
+                    if straight and self.rng.random() < cfg.push_rate:
+                        push = Push(self.rng.uniform(0.3, 0.8), self.rng.uniform(*cfg.push_gain))
+                        log.pushes += 1
+                    target = self.world(cell, nx, ny)
+                    ground = self._ground_at(cell, nx, ny)
+                    res = walker.step(steps_d[step], dtheta, heights[dz] / 1000.0, target, ground,
+                                      push)
+                    violations += res.violations
+                    log.max_reach = max(log.max_reach, res.reach)
+                    if res.reach > params.b_safety + 1e-9:
+                        log.over_b_safety += 1
+                    if res.recovery_shift:
+                        t_nd = "forward" if res.recovery_shift > 0 else "backward"
+                        if abs(res.recovery_shift) > 1:
+                            violations.append(f"eq. 3.3 moved the foot {res.recovery_shift} fine "
+                                              "cells; the action planner models ±1")
+                    elif completes and not res.tracking_ok:
+                        # the foot drifted to lateral_side (+1 = left of the heading)
+                        lateral = "left" if res.lateral_side > 0 else "right"
+                    if t_nd != "nominal" or lateral != "none":
+                        sx, sy = spec.shift(h2, t_nd, lateral)
+                        nx, ny = nx + sx, ny + sy
+                        self._re_anchor(walker, res, self.world(cell, nx, ny))
+                        log.corrections += 1
+                    if dh != 0 and h in CARDINAL.values():
+                        log.turns += 1
+                    fine = spec.fine
+                    side = fine.crossing(x, y, nx % fine.cols, ny % fine.rows) if (
+                        nx, ny) != (nx % fine.cols, ny % fine.rows) else None
+                    x, y, h, stance = nx % fine.cols, ny % fine.rows, h2, (
+                        "right" if stance == "left" else "left")
+                    if side is not None:
+                        if side != req:
+                            violations.append(f"crossed {side} while the request was {req}")
+                        dcx, dcy = DELTA[side]
+                        cell = (cell[0] + dcx, cell[1] + dcy)
+                        log.robot_cells.append((walker.t, cell))
+                        nav_out = self._nav_step(nav, obs, walker.t)
+                        got = (nav_out[f"{a}.x"], nav_out[f"{a}.y"])
+                        if got != cell:
+                            violations.append(f"the navigation planner puts the robot at {got}, "
+                                              f"the walk reached {cell}")
+                        prev, terrain = side, self.spec.terrain.by_cell.get(cell, "flat")
+                        req = str(nav_out[f"{a}.action"])
+                log.com.append(res.com)
+                log.feet.append((res.t0 + res.duration, res.stance_side, *res.foot))
+                rec = StepRecord(k, walker.t, kind, dict(act_out), cell, (x, y, h, stance), t_nd,
+                                 lateral, req, violations)
+                log.records.append(rec)
+                log.violations += [f"step {k}: {v}" for v in violations]
+                try:
+                    act_out = act.step(act_inputs(t_nd, lateral))
+                except AssumptionViolation as err:
+                    log.violations.append(f"step {k}: the action planner's assumptions were "
+                                          f"broken: {err}")
+                    break
+                if progress:
+                    progress(k + 1, cfg.steps)
+        except AssumptionViolation as err:  # a navigation dead end: logged, not raised
+            log.violations.append(f"t = {walker.t:.2f} s: the navigation planner's "
+                                  f"assumptions were broken: {err}")
         log.visits = self._count_visits(log)
         self._collisions(log)
         return log
