@@ -87,3 +87,9 @@ def test_refine_needs_belief_regions() -> None:
     m = parse_mission(TINY.replace("regions auto 1\n", "belief none\n"), "tiny.stride")
     with pytest.raises(StrideError, match="no regions to refine"):
         refine(m, 2)
+
+
+def test_negative_refinement_limit_is_a_diagnostic(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check", "-q", "--refine", "-1", "examples/fig38_belief.stride"]) == 2
+    err = capsys.readouterr().err
+    assert "--refine takes how many refinement steps" in err and "Traceback" not in err

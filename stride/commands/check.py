@@ -10,6 +10,7 @@ from stride.commands.common import add_solver_options, progress_printer
 from stride.compiler.ir import InitSemantics
 from stride.compiler.pipeline import check, load
 from stride.compiler.strategy import extract, minimise
+from stride.dsl.diagnostics import Diagnostic, StrideError
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -35,6 +36,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     progress = None if args.json else progress_printer(args)
+    if args.refine < 0:
+        raise StrideError(Diagnostic.error(
+            f"--refine takes how many refinement steps to try at most, not {args.refine}",
+            hint="e.g. stride check mission.stride --refine 4 (0 solves without refining)"))
     if args.refine:
         from stride.compiler.abstractions.refine import refine_command
 
