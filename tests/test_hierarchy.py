@@ -49,11 +49,15 @@ agent cassie : biped {
 
 
 @pytest.fixture(scope="module")
-def compiled(tmp_path_factory: pytest.TempPathFactory):
+def mission_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     d = tmp_path_factory.mktemp("hier")
-    path = d / "hier.stride"
-    path.write_text(MISSION)
-    return planners(path, d / "controllers")
+    (d / "hier.stride").write_text(MISSION)
+    return d
+
+
+@pytest.fixture(scope="module")
+def compiled(mission_dir: Path):
+    return planners(mission_dir / "hier.stride", mission_dir / "controllers")
 
 
 STRUCTURAL = ("crossed", "navigation planner puts", "assumptions were broken", "models ±1")
@@ -80,3 +84,25 @@ def test_controllers_are_certified_and_reused(compiled, tmp_path: Path) -> None:
                      "controllers")
     assert again.seconds == {}
     assert again.nodes == compiled.nodes
+
+
+def test_simulate_renders_the_run_in_mujoco(compiled, mission_dir: Path, tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    """`stride simulate --render DIR`: the first run played in MuJoCo with a collision check
+    every frame, PNG frames and a video written (skipped only where no offscreen GL works)."""
+    from stride.runtime.robots.render import rendering_available
+
+    from stride.cli import main
+
+    ok, why = rendering_available()
+    if not ok:
+        pytest.skip(f"no offscreen OpenGL here: {why}")
+    render = tmp_path / "render"
+    main(["simulate", str(mission_dir / "hier.stride"), "--paths", "1", "--steps", "4",
+          "--controllers", str(mission_dir / "controllers"), "-o", str(tmp_path / "sim"),
+          "--render", str(render), "-q"])
+    out = capsys.readouterr().out
+    assert "(0 MuJoCo contacts between robots and walls/obstacles)" in out
+    frames = sorted(render.glob("frame_*.png"))
+    assert len(frames) > 10 and all(f.stat().st_size > 1000 for f in frames)
+    assert any(v.stat().st_size > 1000 for v in [*render.glob("*.mp4"), *render.glob("*.gif")])

@@ -43,17 +43,18 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.set_defaults(func=run)
 
 
-def _bar(prefix: str) -> object:
+def _bar(prefix: str, unit: str = "steps", every: int = 10) -> object:
+    """A progress bar on stderr, redrawn every ``every`` ``unit``."""
     start = time.perf_counter()
 
     def show(done: int, total: int) -> None:
-        if done % 10 and done != total:
+        if done % every and done != total:
             return
         width = 30
         filled = width * done // max(total, 1)
         rate = done / max(time.perf_counter() - start, 1e-9)
-        print(f"\r{prefix} [{'#' * filled}{'.' * (width - filled)}] {done}/{total} "
-              f"({rate:.0f} steps/s)", end="" if done < total else "\n", file=sys.stderr,
+        print(f"\r{prefix} [{'#' * filled}{'.' * (width - filled)}] {done}/{total} {unit} "
+              f"({rate:.0f} {unit}/s)", end="" if done < total else "\n", file=sys.stderr,
               flush=True)
 
     return show
@@ -149,7 +150,8 @@ def run(args: argparse.Namespace) -> int:
         from stride.runtime.robots.render import RenderError
 
         try:
-            rep = play(p.mission, frames, render_dir=args.render)
+            rep = play(p.mission, frames, render_dir=args.render,
+                       progress=None if args.quiet else _bar("render", "frames", 25))
         except RenderError as err:
             raise StrideError(Diagnostic.error(
                 f"cannot render: {err}",
