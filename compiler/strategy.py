@@ -80,30 +80,109 @@ class Extractor:
         self.entries: list[list[tuple[Function, Function]]] = [[] for _ in sym.sys_live]
         for e in solution.entries:
             self.entries[e.goal].append((e.states, e.target))
+        self.covers: list[list[Function]] = []
+        """Per goal, the union of the states of its first 1, 2, … entries."""
+        for goal_entries in self.entries:
+            union, prefixes = self.mgr.false, []
+            for states, _ in goal_entries:
+                union = union | states
+                prefixes.append(union)
+            self.covers.append(prefixes)
+        self.cur_varset = self.mgr.varset(self.env_cur_bits + self.sys_cur_bits)
+        self.env_next_varset = self.mgr.varset(self.env_next_bits)
+        self.literals = {b: (~self.mgr.var(b), self.mgr.var(b))
+                         for b in self.env_cur_bits + self.sys_cur_bits + self.env_next_bits}
+        """Each current and input variable's negative and positive literal."""
+        self.env_next_literals = [(*self.literals[b], self.mgr.varset([b]))
+                                  for b in self.env_next_bits]
 
-    def _answer(self, state: dict[int, bool], goal: int, inp: dict[int, bool]
+    def _inputs(self, allowed: Function) -> list[dict[int, bool]]:
+        """``enumerate_assignments(allowed, env′ bits)`` by one depth-first walk in the same
+        least-first order: each bit cofactored once per prefix instead of once per pick."""
+        false, true = self.mgr.false, self.mgr.true
+        and_exists = self.mgr.and_exists
+        literals = self.env_next_literals
+        bits = self.env_next_bits
+        out: list[dict[int, bool]] = []
+        values: list[bool] = []
+
+        def walk(f: Function, k: int) -> None:
+            if k == len(bits):
+                if f != true:
+                    raise ValueError("the allowed inputs depend on more than the inputs")
+                out.append(dict(zip(bits, values, strict=True)))
+                return
+            low_lit, high_lit, var = literals[k]
+            for value, lit in ((False, low_lit), (True, high_lit)):
+                g = and_exists(f, lit, var)
+                if g != false:
+                    values.append(value)
+                    walk(g, k + 1)
+                    values.pop()
+
+        walk(allowed, 0)
+        return out
+
+    def _cube(self, assignment: dict[int, bool]) -> Function:
+        """χ_A, the conjunction of the literals of ``assignment``."""
+        cube = self.mgr.true
+        for b, val in assignment.items():
+            cube = cube & self.literals[b][val]
+        return cube
+
+    def _entry(self, goal: int, state: Function) -> int:
+        """The first strategy entry of ``goal`` whose states include the cube ``state`` (the
+        least i whose prefix union meets it: binary search, the prefixes only grow)."""
+        covers, false = self.covers[goal], self.mgr.false
+        if not covers or covers[-1] & state == false:
+            raise _no_answer()
+        lo, hi = 0, len(covers) - 1
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if covers[mid] & state == false:
+                lo = mid + 1
+            else:
+                hi = mid
+        return lo
+
+    def _moves(self, state: dict[int, bool], goal: int) -> tuple[Function, Function, Function]:
+        """For one node: the inputs ρe allows (over e′), and the moves its strategy entry
+        allows and those that reach Gj ∧ Z′ (over e′ and s′), all cofactored by the state
+        once (by the state's cube at once, not bit by bit), so that one input's answer is a
+        cofactor by the input alone."""
+        mgr = self.mgr
+        chi = self._cube(state)
+        cur = self.cur_varset
+
+        def at(f: Function) -> Function:
+            return mgr.and_exists(f, chi, cur)
+
+        allowed = mgr.true
+        for part in self.sym.env_trans.parts:
+            allowed = allowed & at(part)
+        if allowed == mgr.false:  # no input, so nothing to answer
+            return allowed, allowed, allowed
+        move = self.entries[goal][self._entry(goal, chi)][1]
+        options = at(move)
+        for part in self.sym.sys_trans.parts:
+            options = options & at(part)
+        return allowed, options, options & at(self.reach[goal])
+
+    def _answer(self, options: Function, towards: Function, goal: int, inp: dict[int, bool]
                 ) -> tuple[dict[int, bool], int]:
         mgr = self.mgr
-        for states, move in self.entries[goal]:
-            if mgr.restrict(states, state) == mgr.false:
-                continue
-            here = {**state, **inp}
-            options = self.sym.sys_trans.restrict(here) & mgr.restrict(move, here)
-            if options == mgr.false:
-                break
-            towards = mgr.restrict(self.reach[goal], {**state, **inp})
-            preferred = options & towards
-            if preferred != mgr.false:
-                choice = mgr.pick(preferred, self.sys_next_bits)
-                assert choice is not None
-                return choice, (goal + 1) % len(self.entries)
-            choice = mgr.pick(options, self.sys_next_bits)
+        chi = self._cube(inp)
+        here = mgr.and_exists(options, chi, self.env_next_varset)
+        if here == mgr.false:
+            raise _no_answer()
+        preferred = mgr.and_exists(towards, chi, self.env_next_varset)
+        if preferred != mgr.false:
+            choice = mgr.pick(preferred, self.sys_next_bits)
             assert choice is not None
-            return choice, goal
-        raise StrideError(Diagnostic.error(
-            "internal error: the strategy has no answer in a winning state (a solver bug); "
-            "please report it with the specification"
-        ))
+            return choice, (goal + 1) % len(self.entries)
+        choice = mgr.pick(here, self.sys_next_bits)
+        assert choice is not None
+        return choice, goal
 
     def initial_states(self) -> list[dict[int, bool]]:
         sym, mgr = self.sym, self.mgr
@@ -132,6 +211,7 @@ class Extractor:
         goals: list[int] = []
         edges: list[list[tuple[tuple[Value, ...], int]]] = []
         queue: deque[int] = deque()
+        labels: dict[tuple[bool, ...], tuple[Value, ...]] = {}
 
         def node(state: dict[int, bool], goal: int) -> int:
             key = (tuple(state[b] for b in cur_bits), goal)
@@ -156,11 +236,15 @@ class Extractor:
         while queue:
             n = queue.popleft()
             state, goal = states[n], goals[n]
-            allowed = sym.env_trans.restrict(state)
-            for inp in enumerate_assignments(sym, allowed, self.env_next_bits):
-                answer, new_goal = self._answer(state, goal, inp)
+            allowed, options, towards = self._moves(state, goal)
+            for inp in self._inputs(allowed):
+                answer, new_goal = self._answer(options, towards, goal, inp)
                 succ = {to_cur[b]: v for b, v in {**inp, **answer}.items()}
-                label = tuple(sym.decode(inp, self.env_names, primed=True).values())
+                inp_key = tuple(inp[b] for b in self.env_next_bits)
+                label = labels.get(inp_key)
+                if label is None:
+                    label = tuple(sym.decode(inp, self.env_names, primed=True).values())
+                    labels[inp_key] = label
                 edges[n].append((label, node(succ, new_goal)))
             done += 1
             if progress and done % 2000 == 0:
@@ -222,6 +306,13 @@ def minimise(machine: Machine) -> Machine:
         ),
         initial=tuple(dict.fromkeys(order[block[n]] for n in machine.initial)),
     )
+
+
+def _no_answer() -> StrideError:
+    return StrideError(Diagnostic.error(
+        "internal error: the strategy has no answer in a winning state (a solver bug); "
+        "please report it with the specification"
+    ))
 
 
 def _sort_key(values: tuple[Value, ...]) -> tuple[tuple[int, object], ...]:
