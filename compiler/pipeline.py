@@ -147,12 +147,6 @@ SIFT_WALL_FACTOR = 4.0
 """How much longer than its CPU budget, in wall time, the parent waits for the sifting child."""
 
 
-def sifted_levels_within(game: Game, seconds: float) -> list[str] | None:
-    """:func:`sifted_levels` in a forked child process, given up after ``seconds``;
-    ``None`` when it did not finish."""
-    return SiftSearch(game, seconds).result()
-
-
 EARLY_SIFT_CONJUNCTS = 200
 """``auto`` ordering: games with at least this many safety conjuncts (the thesis' case-by-case
 specifications have thousands, the hand-written ones tens) start the sifting search before the
