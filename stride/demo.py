@@ -156,7 +156,11 @@ def main() -> int:
             continue
         if machine is not None:
             machines[path.name] = machine
-    write_videos(machines)
+    try:
+        write_videos(machines)
+    except StrideError as err:  # e.g. a run that collides gets no video: said, and a failure
+        failures += 1
+        print(render_all(err.diagnostics), file=sys.stderr)
     print(f"\nstride demo: done, {len(examples) - failures} of {len(examples)} "
           f"specifications processed. `stride --help` lists the commands.")
     return 1 if failures else 0
