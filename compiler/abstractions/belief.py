@@ -59,14 +59,14 @@ from dataclasses import dataclass
 
 import numpy as np
 from stride.compiler import ir
-from stride.compiler.abstractions.common import LoweringContext, formula_conjuncts
-from stride.compiler.abstractions.formulas import CellSym, PlaceSym, Scope, VarSym
+from stride.compiler.abstractions.common import LoweringContext, runs
 from stride.compiler.abstractions.navigation import (
     ACTIONS,
     DELTA,
     HEADINGS,
     _robot,
     _tasks,
+    agent_formulas,
     manhattan_at_most,
     manhattan_beyond,
 )
@@ -199,14 +199,8 @@ def cell_set(p: Pos, cells: Iterable[int], cols: int, rows: int) -> ir.Expr:
         by_row.setdefault(c // cols, []).append(c % cols)
     parts = []
     for row, xs in sorted(by_row.items()):
-        runs: list[tuple[int, int]] = []
-        for x in xs:
-            if runs and runs[-1][1] == x - 1:
-                runs[-1] = (runs[-1][0], x)
-            else:
-                runs.append((x, x))
         tests: list[ir.Expr] = []
-        for a, b in runs:
+        for a, b in runs(xs):
             if a == 0 and b == cols - 1:
                 tests = []
                 break
@@ -335,14 +329,7 @@ def lower_belief(m: Mission, ctx: LoweringContext,
     _robot(ctx, grid, agent)
     _Lowering(ctx, m, agent, lay, tab).lower()
     _tasks(ctx, agent)
-    scope = Scope(grid=(cols, rows))
-    scope.symbols.update({p.name: PlaceSym(p.cell) for p in m.places.values()})
-    scope.symbols[f"{a}.cell"] = CellSym(f"{a}.x", f"{a}.y")
-    for ob in m.obstacles:
-        scope.symbols[f"{ob.name}.cell"] = CellSym(f"{ob.name}.x", f"{ob.name}.y")
-    for v in ctx.variables:
-        scope.symbols[v.name] = VarSym(v.name, v.domain)
-    formula_conjuncts(ctx, scope, agent.formulas)
+    agent_formulas(ctx, m, agent, grid)
     ctx.bag.raise_if_errors()
     return ctx.game(m.name, m.file)
 

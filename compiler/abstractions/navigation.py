@@ -37,6 +37,7 @@ from stride.compiler.abstractions.common import (
     LoweringContext,
     formula_conjuncts,
     not_lowered_yet,
+    runs,
 )
 from stride.compiler.abstractions.formulas import CellSym, PlaceSym, Scope, VarSym
 from stride.dsl.check import Agent, Mission, Obstacle
@@ -74,16 +75,6 @@ def _moved(new: ir.Expr, old: ir.Expr, d: int) -> ir.Expr:
     return ir.Compare("=", _shift(new, -d), old)
 
 
-def _runs(cols: list[int]) -> list[tuple[int, int]]:
-    runs: list[tuple[int, int]] = []
-    for c in cols:
-        if runs and runs[-1][1] == c - 1:
-            runs[-1] = (runs[-1][0], c)
-        else:
-            runs.append((c, c))
-    return runs
-
-
 def off_walls(grid: Grid, p: Pos, row: int) -> ir.Expr | None:
     """y = row → x outside every run of walls of that row (None when the row has none)."""
     walls = grid.row_cells(row, "wall")
@@ -92,7 +83,7 @@ def off_walls(grid: Grid, p: Pos, row: int) -> ir.Expr | None:
     if len(walls) == grid.cols:
         return ir.Compare("!=", p[1], ir.Const(row))
     outside = [ir.Or((ir.Compare("<", p[0], ir.Const(a)), ir.Compare(">", p[0], ir.Const(b))))
-               if a != b else ir.Compare("!=", p[0], ir.Const(a)) for a, b in _runs(walls)]
+               if a != b else ir.Compare("!=", p[0], ir.Const(a)) for a, b in runs(walls)]
     return ir.Implies(ir.Compare("=", p[1], ir.Const(row)), ir.conj(outside))
 
 
@@ -173,6 +164,15 @@ def lower_navigation(m: Mission, ctx: LoweringContext) -> ir.Game:
     for ob in m.obstacles:
         _obstacle(ctx, grid, agent, ob)
     _tasks(ctx, agent)
+    agent_formulas(ctx, m, agent, grid)
+    ctx.bag.raise_if_errors()
+    return ctx.game(m.name, m.file)
+
+
+def agent_formulas(ctx: LoweringContext, m: Mission, agent: Agent, grid: Grid) -> None:
+    """The agent's raw ``assume`` / ``guarantee`` lines over the derived variables: places,
+    ``A.cell`` and ``O.cell`` as cells, every declared variable by its name."""
+    a = agent.name
     scope = Scope(grid=(grid.cols, grid.rows))
     scope.symbols.update({p.name: PlaceSym(p.cell) for p in m.places.values()})
     scope.symbols[f"{a}.cell"] = CellSym(f"{a}.x", f"{a}.y")
@@ -181,8 +181,6 @@ def lower_navigation(m: Mission, ctx: LoweringContext) -> ir.Game:
     for v in ctx.variables:
         scope.symbols[v.name] = VarSym(v.name, v.domain)
     formula_conjuncts(ctx, scope, agent.formulas)
-    ctx.bag.raise_if_errors()
-    return ctx.game(m.name, m.file)
 
 
 def _robot(ctx: LoweringContext, grid: Grid, agent: Agent) -> None:

@@ -49,7 +49,7 @@ from stride.compiler.abstractions.action.geometry import (
     unit,
 )
 from stride.compiler.abstractions.action.terrain import FLAT, Terrain
-from stride.compiler.abstractions.common import LoweringContext
+from stride.compiler.abstractions.common import LoweringContext, runs
 from stride.dsl.diagnostics import Span
 
 REQUESTS = ("stop", *SIDES)
@@ -156,15 +156,9 @@ def band(side: str, fine: FineGrid, primed: bool) -> ir.Expr:
 
 
 def _cols_in(var: ir.Expr, cols: list[int]) -> ir.Expr:
-    runs: list[tuple[int, int]] = []
-    for c in cols:
-        if runs and runs[-1][1] == c - 1:
-            runs[-1] = (runs[-1][0], c)
-        else:
-            runs.append((c, c))
     return ir.disj([ir.Compare("=", var, _c(a)) if a == b else
                     ir.And((ir.Compare(">=", var, _c(a)), ir.Compare("<=", var, _c(b))))
-                    for a, b in runs])
+                    for a, b in runs(cols)])
 
 
 def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span | None,
