@@ -8,7 +8,7 @@ point at it, and a diagnostic about a cell can show the map around it.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
 from stride.dsl.diagnostics import Span
@@ -18,6 +18,18 @@ KINDS = ("wall", "free", "door", "uncertain", "stairs")
 ``uncertain`` (traversability sensed at runtime, §4.4.2), ``stairs`` (east/west moves only)."""
 
 DEFAULT_LEGEND = {"#": "wall", ".": "free"}
+
+
+def runs(values: Iterable[int]) -> list[tuple[int, int]]:
+    """Sorted integers grouped into runs of consecutive values, as (first, last) pairs: the
+    columns of a row as few range tests as possible."""
+    out: list[tuple[int, int]] = []
+    for v in values:
+        if out and out[-1][1] == v - 1:
+            out[-1] = (out[-1][0], v)
+        else:
+            out.append((v, v))
+    return out
 
 Cell = tuple[int, int]
 """(col, row)."""
@@ -86,6 +98,10 @@ class Grid:
     def row_cells(self, row: int, kind: str) -> list[int]:
         """Columns of ``row`` holding ``kind``."""
         return [c for c in range(self.cols) if self.kinds[row][c] == kind]
+
+    def row_runs(self, row: int, kind: str) -> list[tuple[int, int]]:
+        """The east–west runs of ``kind`` in ``row``, as (first, last) columns."""
+        return runs(self.row_cells(row, kind))
 
     def excerpt(self, cell: Cell, radius: int = 2) -> str:
         """The map around ``cell`` with the cell marked ``@`` (shown in diagnostics)."""

@@ -59,7 +59,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from stride.compiler import ir
-from stride.compiler.abstractions.common import LoweringContext, runs
+from stride.compiler.abstractions.common import LoweringContext
 from stride.compiler.abstractions.navigation import (
     ACTIONS,
     DELTA,
@@ -79,7 +79,7 @@ from stride.compiler.abstractions.regions import (
 from stride.compiler.abstractions.visibility import BoolGrid, visibility_table
 from stride.dsl.check import Agent, Mission
 from stride.dsl.diagnostics import Diagnostic, StrideError
-from stride.dsl.world import Grid
+from stride.dsl.world import Grid, runs
 from stride.runtime.belief.tracker import (
     Belief,
     BeliefWorld,

@@ -66,18 +66,6 @@ class LoweringContext:
                        sys_liveness=tuple(s[S.SYS_LIVENESS]), source=source)
 
 
-def runs(values: Iterable[int]) -> list[tuple[int, int]]:
-    """Sorted integers grouped into runs of consecutive values, as (first, last) pairs: the
-    columns of a row as few range tests as possible."""
-    out: list[tuple[int, int]] = []
-    for v in values:
-        if out and out[-1][1] == v - 1:
-            out[-1] = (out[-1][0], v)
-        else:
-            out.append((v, v))
-    return out
-
-
 def not_lowered_yet(ctx: LoweringContext, message: str, span: Span | None, hint: str) -> None:
     ctx.bag.error(message, span, hint=hint)
 

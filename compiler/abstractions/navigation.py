@@ -37,11 +37,10 @@ from stride.compiler.abstractions.common import (
     LoweringContext,
     formula_conjuncts,
     not_lowered_yet,
-    runs,
 )
 from stride.compiler.abstractions.formulas import CellSym, PlaceSym, Scope, VarSym
 from stride.dsl.check import Agent, Mission, Obstacle
-from stride.dsl.world import Cell, Grid
+from stride.dsl.world import Cell, Grid, runs
 
 HEADINGS = ("north", "east", "south", "west")
 ACTIONS = ("stop", *HEADINGS)

@@ -94,15 +94,8 @@ def _stair_runs(grid: Grid) -> list[tuple[int, int, int, float, float, float]]:
     floor east, tread rise)."""
     runs = []
     for row in range(grid.rows):
-        col = 0
-        while col < grid.cols:
-            if grid.kinds[row][col] != "stairs":
-                col += 1
-                continue
-            first = col
-            while col < grid.cols and grid.kinds[row][col] == "stairs":
-                col += 1
-            last = col - 1
+        for first, last in grid.row_runs(row, "stairs"):
+            col = last + 1
             lo = grid.level((first - 1, row)) if first > 0 else 0.0
             hi = grid.level((col, row)) if col < grid.cols else lo
             rise = max(grid.level((c, row)) for c in range(first, last + 1)) or DEFAULT_RISE

@@ -49,8 +49,9 @@ from stride.compiler.abstractions.action.geometry import (
     unit,
 )
 from stride.compiler.abstractions.action.terrain import FLAT, Terrain
-from stride.compiler.abstractions.common import LoweringContext, runs
+from stride.compiler.abstractions.common import LoweringContext
 from stride.dsl.diagnostics import Span
+from stride.dsl.world import runs
 
 REQUESTS = ("stop", *SIDES)
 T_ND = ("nominal", "forward", "backward")

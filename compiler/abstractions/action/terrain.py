@@ -72,16 +72,8 @@ def terrain_of(grid: Grid, fine_cols: int, bag: DiagnosticBag) -> Terrain:
         if grid.kind(c) not in ("wall", "stairs"):
             by_cell[c] = FLAT
     for row in range(grid.rows):
-        col = 0
-        while col < grid.cols:
-            if grid.kinds[row][col] != "stairs":
-                col += 1
-                continue
-            start = col
-            while col < grid.cols and grid.kinds[row][col] == "stairs":
-                col += 1
-            run = list(range(start, col))
-            _run(grid, row, run, fine_cols, bag, profiles, by_cell)
+        for first, last in grid.row_runs(row, "stairs"):
+            _run(grid, row, list(range(first, last + 1)), fine_cols, bag, profiles, by_cell)
     named = tuple(Profile(n, h) for h, n in sorted(profiles.items(), key=lambda kv: kv[1]))
     return Terrain(tuple(sorted(named, key=lambda p: (p.name != FLAT, p.name))), by_cell)
 
