@@ -29,7 +29,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         description=__doc__.split("\n\n")[1] if __doc__ else None,
     )
     p.add_argument("mission", help="a .stride mission with several agents")
-    p.add_argument("--out", required=True, type=Path, help="directory for the log and pictures")
+    p.add_argument("-o", "--output", "--out", dest="out", metavar="DIR", required=True, type=Path,
+                   help="directory for the log and pictures")
     p.add_argument("--method", choices=METHODS, default="resynthesis",
                    help="task replanning: resynthesis with a stack of objectives (Algorithm 2, "
                         "default) or runtime-assignable goals without resynthesis (Algorithm 3)")

@@ -37,8 +37,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
                     "as in thesis Figure 3.3: robot, obstacle, walls, visible cells and the "
                     "believed regions in colour.")
     p.add_argument("file", help="mission file (.stride) whose agent 'sees'")
-    p.add_argument("--out", default="out/render", help="directory for the frames and the GIF "
-                                                        "(default: out/render)")
+    p.add_argument("-o", "--output", "--out", dest="out", metavar="DIR", default="out/render",
+                   help="directory for the frames and the GIF (default: out/render)")
     p.add_argument("--steps", type=int, default=20, help="steps to play (default 20)")
     p.add_argument("--seed", type=int, default=0, help="seed of the obstacles' moves")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
