@@ -58,8 +58,8 @@ from stride.compiler.abstractions.navigation import (
     ACTIONS,
     DELTA,
     HEADINGS,
-    OPPOSITE,
     manhattan_at_most,
+    motion_rules,
     off_walls,
 )
 from stride.dsl.check import Mission
@@ -297,14 +297,6 @@ def _at(p: Pos, cell: Cell) -> ir.Expr:
                    ir.Compare("=", p[1], ir.Const(cell[1]))))
 
 
-def _moved(new: ir.Expr, old: ir.Expr, d: int) -> ir.Expr:
-    if d == 0:
-        return ir.Compare("=", new, old)
-    if d > 0:
-        return ir.Compare("=", new, ir.Add(old, ir.Const(d)))
-    return ir.Compare("=", ir.Add(new, ir.Const(-d)), old)
-
-
 def agent_game(team: Team, name: str, *, patrol: Patrol | None = None,
                state: AgentState | None = None, avoid: Iterable[Cell] = (),
                assignable: Assignable | None = None, others: bool = False,
@@ -359,38 +351,16 @@ def _agent_into(ctx: LoweringContext, team: Team, agent: TeamAgent, patrol: Patr
     where = team.name_of(state.cell)
     ctx.sys_init(_at(cur, state.cell), agent.span, f"{a} starts at {where}")
     ctx.sys_init(ir.eq(f"{a}.action", "stop"), agent.span, f"{a} starts standing still")
-    action = ir.Var(f"{a}.action")
-    for d in ACTIONS:
-        dx, dy = DELTA.get(d, (0, 0))
-        parts = [_moved(nxt[0], cur[0], dx), _moved(nxt[1], cur[1], dy)]
-        if agent.no_u_turns:
-            parts.append(ir.Compare("=", ir.Var(f"{a}.heading", True), ir.Var(f"{a}.heading"))
-                         if d == "stop" else ir.eq(f"{a}.heading", d, primed=True))
-        ctx.sys_safety(ir.Implies(ir.Compare("=", action, ir.Const(d)), ir.conj(parts)),
-                       agent.span, f"{a} moves one cell {d} when its action is {d} (succ_r)"
-                       if d != "stop" else f"{a} stays put when its action is stop (succ_r)")
-    for row in range(grid.rows):
-        f = off_walls(grid, nxt, row)
-        if f is not None:
-            ctx.sys_safety(f, grid.row_spans[row],
-                           f"{a} never enters a wall of row {row} (O, eq. 4.1)")
+    motion_rules(ctx, grid, a, span=agent.span, heading=agent.no_u_turns,
+                 no_u_turns=agent.span if agent.no_u_turns else None,
+                 refs=("succ_r", "O, eq. 4.1"))
     for c in sorted(avoid, key=grid.index):
         span = next((r.span for r in team.resolvables if r.cell == c), cell_span(grid, c))
         ctx.sys_safety(ir.Not(_at(nxt, c)), span,
                        f"{a} never enters {team.name_of(c)} (eq. 4.3, known at runtime)")
-    for c in grid.cells("stairs"):
-        ctx.sys_safety(ir.Implies(_at(nxt, c), ir.disj(
-            [ir.eq(f"{a}.action", d, primed=True) for d in ("stop", "east", "west")])),
-            grid.row_spans[c[1]], f"{a} moves only east or west on the stairs at "
-                                  f"{grid.describe(c)}")
     if agent.no_u_turns:
         ctx.sys_init(ir.eq(f"{a}.heading", state.heading), agent.span,
                      f"{a} starts heading {state.heading}")
-        for h in HEADINGS:
-            ctx.sys_safety(ir.Implies(ir.eq(f"{a}.heading", h, primed=True),
-                                      ir.Compare("!=", ir.Var(f"{a}.action", True),
-                                                 ir.Const(OPPOSITE[h]))),
-                           agent.span, f"{a} makes no U-turn when heading {h}")
     _patrol_into(ctx, team, agent, patrol, state.scout)
     if assignable is not None:
         _assignable_into(ctx, team, agent, assignable)

@@ -40,6 +40,7 @@ from stride.compiler.abstractions.common import (
 )
 from stride.compiler.abstractions.formulas import CellSym, PlaceSym, Scope, VarSym
 from stride.dsl.check import Agent, Mission, Obstacle
+from stride.dsl.diagnostics import Span
 from stride.dsl.world import Cell, Grid, runs
 
 HEADINGS = ("north", "east", "south", "west")
@@ -184,38 +185,49 @@ def agent_formulas(ctx: LoweringContext, m: Mission, agent: Agent, grid: Grid) -
 
 def _robot(ctx: LoweringContext, grid: Grid, agent: Agent) -> None:
     a = agent.name
-    cur, nxt = _pos(a), _pos(a, True)
-    action, heading = ir.Var(f"{a}.action"), ir.Var(f"{a}.heading")
-    ctx.sys_init(_at(cur, agent.start), agent.start_span, f"{a} starts at {agent.start}")
+    ctx.sys_init(_at(_pos(a), agent.start), agent.start_span, f"{a} starts at {agent.start}")
     ctx.sys_init(ir.eq(f"{a}.heading", agent.heading), agent.start_span,
                  f"{a} starts heading {agent.heading}")
     ctx.sys_init(ir.eq(f"{a}.action", "stop"), agent.start_span, f"{a} starts standing still")
-    stop = ir.Compare("=", action, ir.Const("stop"))
-    ctx.sys_safety(ir.Implies(stop, ir.conj([
-        ir.Compare("=", nxt[0], cur[0]), ir.Compare("=", nxt[1], cur[1]),
-        ir.Compare("=", ir.Var(f"{a}.heading", True), heading)])),
-        agent.span, f"{a} stays put when its action is stop (succ_r, §3.4)")
-    for d, (dx, dy) in DELTA.items():
-        ctx.sys_safety(ir.Implies(ir.Compare("=", action, ir.Const(d)), ir.conj([
-            _moved(nxt[0], cur[0], dx), _moved(nxt[1], cur[1], dy),
-            ir.eq(f"{a}.heading", d, primed=True)])),
-            agent.span, f"{a} moves one cell {d} when its action is {d} (succ_r, §3.4)")
+    motion_rules(ctx, grid, a, span=agent.span, heading=True, no_u_turns=agent.no_u_turns,
+                 refs=("succ_r, §3.4", "static obstacles, §3.1"))
+
+
+def motion_rules(ctx: LoweringContext, grid: Grid, a: str, *, span: Span | None, heading: bool,
+                 no_u_turns: Span | None, refs: tuple[str, str]) -> None:
+    """Robot ``a``'s moves on the coarse grid (ρs): succ_r of its action (and the heading it
+    leaves with, when it has one), never into a wall, only east or west on stairs, and with
+    ``no_u_turns`` never the action opposite its heading.  ``refs`` name the thesis' rules for
+    the moves and for the walls in the conjuncts' labels (navigation §3.4/§3.1, O of eq. 4.1
+    in the team games, which share these rules)."""
+    moves_ref, walls_ref = refs
+    cur, nxt = _pos(a), _pos(a, True)
+    action = ir.Var(f"{a}.action")
+    for d in ACTIONS:
+        dx, dy = DELTA.get(d, (0, 0))
+        parts = [_moved(nxt[0], cur[0], dx), _moved(nxt[1], cur[1], dy)]
+        if heading:
+            parts.append(ir.Compare("=", ir.Var(f"{a}.heading", True), ir.Var(f"{a}.heading"))
+                         if d == "stop" else ir.eq(f"{a}.heading", d, primed=True))
+        ctx.sys_safety(ir.Implies(ir.Compare("=", action, ir.Const(d)), ir.conj(parts)), span,
+                       f"{a} stays put when its action is stop ({moves_ref})" if d == "stop"
+                       else f"{a} moves one cell {d} when its action is {d} ({moves_ref})")
     for row in range(grid.rows):
         f = off_walls(grid, nxt, row)
         if f is not None:
             ctx.sys_safety(f, grid.row_spans[row],
-                           f"{a} never enters a wall of row {row} (static obstacles, §3.1)")
+                           f"{a} never enters a wall of row {row} ({walls_ref})")
     for c in grid.cells("stairs"):
         ctx.sys_safety(ir.Implies(_at(nxt, c), ir.disj(
             [ir.eq(f"{a}.action", d, primed=True) for d in ("stop", "east", "west")])),
             grid.row_spans[c[1]], f"{a} moves only east or west on the stairs at "
                                   f"{grid.describe(c)}")
-    if agent.no_u_turns is not None:
+    if no_u_turns is not None:
         for h in HEADINGS:
             ctx.sys_safety(ir.Implies(ir.eq(f"{a}.heading", h, primed=True),
                                       ir.Compare("!=", ir.Var(f"{a}.action", True),
                                                  ir.Const(OPPOSITE[h]))),
-                           agent.no_u_turns, f"{a} makes no U-turn when heading {h}")
+                           no_u_turns, f"{a} makes no U-turn when heading {h}")
 
 
 def _obstacle(ctx: LoweringContext, grid: Grid, agent: Agent, ob: Obstacle) -> None:
