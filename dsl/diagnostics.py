@@ -85,6 +85,23 @@ class Diagnostic:
         return (self.span.file, self.span.line, self.span.column, self.message)
 
 
+class StrideWarning(UserWarning):
+    """A warning about user input that does not stop processing (a suspicious but legal
+    formula).  Issued through Python's :mod:`warnings` (see :func:`warn`), so library users
+    filter or catch it the usual way; the command line renders its diagnostic."""
+
+    def __init__(self, diagnostic: Diagnostic) -> None:
+        super().__init__(diagnostic.message)
+        self.diagnostic = diagnostic
+
+
+def warn(message: str, span: Span | None = None, *, hint: str | None = None) -> None:
+    """Issue a :class:`StrideWarning` for ``span``."""
+    import warnings
+
+    warnings.warn(StrideWarning(Diagnostic.warning(message, span, hint=hint)), stacklevel=2)
+
+
 class StrideError(Exception):
     """Raised with one or more diagnostics when user input cannot be processed."""
 

@@ -9,10 +9,17 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 
 import stride
-from stride.dsl.diagnostics import Diagnostic, StrideError, render_all, use_colour
+from stride.dsl.diagnostics import (
+    Diagnostic,
+    StrideError,
+    StrideWarning,
+    render_all,
+    use_colour,
+)
 
 Command = Callable[[argparse.Namespace], int]
 
@@ -39,6 +46,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warnings(caught: list[warnings.WarningMessage]) -> None:
+    """Render the :class:`StrideWarning` diagnostics a command raised, each once; other
+    warnings go to the usual handler."""
+    seen: list[Diagnostic] = []
+    for w in caught:
+        if isinstance(w.message, StrideWarning):
+            if w.message.diagnostic not in seen:
+                seen.append(w.message.diagnostic)
+        else:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno, w.file, w.line)
+    if seen:
+        print(render_all(seen, colour=use_colour(sys.stderr)), file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -47,7 +68,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 0
     try:
-        return func(args)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", StrideWarning)
+            try:
+                return func(args)
+            finally:
+                _show_warnings(caught)
     except StrideError as err:
         print(render_all(err.diagnostics, colour=use_colour(sys.stderr)), file=sys.stderr)
         return 2

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 from stride.compiler import ir
 from stride.compiler.abstractions.formulas import FormulaError, Scope, Translator
-from stride.dsl.diagnostics import DiagnosticBag, Span
+from stride.dsl.diagnostics import DiagnosticBag, Span, warn
 from stride.dsl.syntax import Formula
 
 TEMPORAL_FORMS = {
@@ -112,5 +112,11 @@ def formula_conjuncts(ctx: LoweringContext, scope: Scope, formulas: Iterable[For
                           hint="in the Mealy step the environment moves first: it may read "
                                "current outputs, and only the next values of inputs")
             continue
+        if section is ir.Section.ENV_SAFETY and not primed:
+            warn("this assumption mentions no next value, so it constrains only the state "
+                 "the environment moves from: where it is false the environment has no legal "
+                 "move and the system wins by getting there", f.span,
+                 hint="prime the inputs it is about (e.g. o.cell') to restrict the "
+                      "environment's moves")
         text = f"{f.role} {' '.join(f.temporal)}".strip()
         ctx.add(section, expr, f.span, f"{text} (line {f.span.line})")
