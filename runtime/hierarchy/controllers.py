@@ -1,6 +1,12 @@
 """The two synthesised controllers of a mission — navigation planner and action planner —
 compiled (solve → extract → minimise → certify → emit) into a directory and reused while the
-mission file is unchanged (the JSON's provenance records the mission's SHA-256)."""
+mission file is unchanged (the JSON's provenance records the mission's SHA-256).
+
+With ``reuse=True`` (``stride simulate --reuse``) a cached controller whose mission or compiler
+sources changed is not resynthesised blindly and not trusted blindly either: its table is read
+back as a machine and certified against the game the *current* lowering builds (the same
+:func:`stride.compiler.certify.certify` every emitted controller passes); only if that fails —
+or its variables differ from the game's — is it synthesised again."""
 
 from __future__ import annotations
 
@@ -13,11 +19,15 @@ from pathlib import Path
 
 from stride.compiler.abstractions import lower
 from stride.compiler.abstractions.action import ActionSpec, lower_action_mission
+from stride.compiler.certify import CertificationError, certify
 from stride.compiler.emit import Provenance, write
 from stride.compiler.emit.build import compile_game
+from stride.compiler.ir import Game, InitSemantics
+from stride.compiler.machine import Machine
 from stride.dsl.check import Mission, parse_mission
 from stride.dsl.diagnostics import Diagnostic, StrideError
 from stride.runtime.controller import Controller, load
+from stride.runtime.controller.meta import ControllerError, ControllerInfo, read_info
 
 Progress = Callable[[str], None]
 
@@ -63,9 +73,61 @@ def _fresh(json_path: Path, digest: str) -> bool:
         return False
 
 
+def machine_of(info: ControllerInfo, game: Game) -> Machine | None:
+    """The emitted table read back as a :class:`Machine` over ``game``'s variables, or None
+    when its variables (names, owners, domain sizes) are not the game's."""
+    by_name = {v.name: v for v in info.variables}
+    if sorted(by_name) != sorted(v.name for v in game.variables):
+        return None
+    inputs = tuple(v.name for v in info.inputs)
+    outputs = tuple(v.name for v in info.outputs)
+    env = {v.name for v in game.variables if v.owner == "env"}
+    if set(inputs) != env or set(outputs) != {v.name for v in game.variables} - env:
+        return None
+    order = [v.name for v in game.variables]
+    values = []
+    for n in range(info.num_nodes):
+        full = {**info.inputs_of(n), **info.outputs_of(n)}
+        values.append(tuple(full[k] for k in order))
+    pos = [order.index(k) for k in inputs]
+    edges = []
+    for n in range(info.num_nodes):
+        row = [(tuple(values[s][i] for i in pos), s) for s in info.trans[n]]
+        edges.append(tuple(sorted(row, key=lambda e: repr(e[0]))))
+    return Machine(tuple(game.variables), inputs, outputs, tuple(values), tuple(info.goal),
+                   tuple(edges), tuple(info.initial))
+
+
+def _recertified(json_path: Path, game: Game, progress: Progress | None) -> bool:
+    """True when the cached controller at ``json_path`` is a certified strategy for ``game``."""
+    try:
+        info = read_info(json_path)
+    except ControllerError:
+        return False
+    machine = machine_of(info, game)
+    if machine is None:
+        if progress:
+            progress(f"{json_path.name}: its variables are not the current game's")
+        return False
+    sem = str(info.metadata.get("provenance", {}).get("init_semantics", "forall-exists"))
+    t0 = time.perf_counter()
+    try:
+        certify(game, machine, InitSemantics(sem))
+    except (CertificationError, ValueError) as err:
+        if progress:
+            progress(f"{json_path.name} does not certify against the current game: "
+                     f"{str(err).splitlines()[0]}")
+        return False
+    if progress:
+        progress(f"reusing {json_path.name}: re-certified against the current game in "
+                 f"{time.perf_counter() - t0:.1f} s")
+    return True
+
+
 def planners(path: str | Path, directory: str | Path, backend: str = "python",
-             progress: Progress | None = None) -> Planners:
-    """Compile (or reuse) both controllers of the mission at ``path`` under ``directory``."""
+             progress: Progress | None = None, reuse: bool = False) -> Planners:
+    """Compile (or reuse) both controllers of the mission at ``path`` under ``directory``
+    (``reuse``: keep a stale cached controller if it certifies against the current game)."""
     mission, digest = read_mission(path)
     nav_game = lower(mission)
     act_game, spec = lower_action_mission(mission)
@@ -76,7 +138,8 @@ def planners(path: str | Path, directory: str | Path, backend: str = "python",
     for role, game in (("navigation", nav_game), ("action", act_game)):
         name = f"{mission.name}_{role}"
         json_path = out / name / f"{name}.json"
-        if not _fresh(json_path, digest):
+        if not _fresh(json_path, digest) and not (
+                reuse and json_path.exists() and _recertified(json_path, game, progress)):
             if progress:
                 progress(f"synthesising the {role} planner ({name}) …")
             t0 = time.perf_counter()

@@ -30,6 +30,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--controllers", default=None,
                    help="where the compiled planners live (default: out/<mission>/controllers);"
                         " reused while the mission is unchanged")
+    p.add_argument("--reuse", action="store_true",
+                   help="keep cached planners even when the mission or the compiler changed, "
+                        "provided each still certifies against the game the current lowering "
+                        "builds (checked here, a few seconds); otherwise resynthesise")
     p.add_argument("--paths", type=int, default=3, help="obstacle paths (runs), default 3")
     p.add_argument("--steps", type=int, default=200, help="high-level actions per run")
     p.add_argument("--seed", type=int, default=0, help="seed of the first path")
@@ -100,7 +104,8 @@ def run(args: argparse.Namespace) -> int:
     ctrl_dir = Path(args.controllers or Path("out") / stem / "controllers")
     say = (lambda s: None) if args.quiet else (
         lambda s: print(f"stride simulate: {s}", file=sys.stderr, flush=True))
-    p = planners(path, ctrl_dir, args.backend, progress=None if args.quiet else say)
+    p = planners(path, ctrl_dir, args.backend, progress=None if args.quiet else say,
+                 reuse=args.reuse)
     say(f"navigation planner {p.nodes['navigation']} nodes, action planner "
         f"{p.nodes['action']} nodes ({args.backend} tables)")
     logs = []
