@@ -612,8 +612,12 @@ def _assemble(
 
     env_next = [b for vb in bits.values() if vb.variable.owner == "env" for b in vb.nxt]
     sys_next = [b for vb in bits.values() if vb.variable.owner == "sys" for b in vb.nxt]
-    env_parts = [g for g, _ in parts[Section.ENV_SAFETY]] + [ranges["env"]]
-    sys_parts = [g for g, _ in parts[Section.SYS_SAFETY]] + [ranges["sys"]]
+    # one range constraint per variable, not one per player: a single conjunct over every
+    # next-state variable would be the last cluster mentioning each of them and keep early
+    # quantification from quantifying any of them before it (measured: the two-obstacle
+    # navigation game's cpre built 10^6-node intermediates that way)
+    env_parts = [g for g, _ in parts[Section.ENV_SAFETY]] + _range_parts(mgr, bits, "env")
+    sys_parts = [g for g, _ in parts[Section.SYS_SAFETY]] + _range_parts(mgr, bits, "sys")
     env_live = parts[Section.ENV_LIVENESS]
     sys_live = parts[Section.SYS_LIVENESS]
     pairs = [(c, n) for vb in bits.values() for c, n in zip(vb.cur, vb.nxt, strict=True)]
@@ -642,6 +646,17 @@ def _assemble(
         ranges=ranges,
         cluster_limit=cluster_limit,
     )
+
+
+def _range_parts(mgr: Manager, bits: dict[str, VarBits], owner: str) -> list[Function]:
+    """The range constraints on the next values of ``owner``'s variables, one per variable
+    whose domain is not a power of two (their conjunction is ``ranges[owner]``)."""
+    out = []
+    for vb in bits.values():
+        dom = vb.variable.domain
+        if vb.variable.owner == owner and dom.size() < (1 << vb.width):
+            out.append(bv.unsigned_less_const(mgr, [mgr.var(b) for b in vb.nxt], dom.size()))
+    return out
 
 
 def _diagnostic(message: str, conjunct: Conjunct) -> Diagnostic:
