@@ -76,12 +76,14 @@ def rho(conjuncts, cur, nxt) -> bool:
 
 # -- the explicit model, from the thesis' description --------------------------------------
 def explicit_moves(cur: dict, n: int, f: float, steps: dict[str, float]) -> set[tuple]:
-    """(x′, y′, heading′, stance′, t_nd′, lateral′) the robot's state may take after executing
-    the current action: heading changes by the turn (22.5° steps, clockwise = right), the
-    waypoint moves by round(d/f·(sin θ, −cos θ)) on the torus, ±1 cell along the heading on a
-    straight step (t_nd), ±1 cell across it on the step that completes a turn (lateral)."""
+    """(x′, y′, heading′, stance′, t_nd′, lateral′, wrap_x′, wrap_y′) the robot's state may take
+    after executing the current action: heading changes by the turn (22.5° steps, clockwise =
+    right), the waypoint moves by round(d/f·(sin θ, −cos θ)) on the torus, ±1 cell along the
+    heading on a straight step (t_nd), ±1 cell across it on the step that completes a turn
+    (lateral); the wrap flags name the edge the unwrapped move left the n × n grid by."""
     if cur["step"] == "stand":
-        return {(cur["x"], cur["y"], cur["heading"], cur["stance"], "nominal", "none")}
+        return {(cur["x"], cur["y"], cur["heading"], cur["stance"], "nominal", "none", "none",
+                 "none")}
     dh = {"left": -1, "none": 0, "right": 1}[cur["turn"]]
     h = (cur["heading"] + dh) % 16
     th = math.radians(22.5 * h)
@@ -99,8 +101,16 @@ def explicit_moves(cur: dict, n: int, f: float, steps: dict[str, float]) -> set[
     elif h % 4 == 0:
         outs += [("nominal", "right", *right), ("nominal", "left", -right[0], -right[1])]
     stance = "right" if cur["stance"] == "left" else "left"
-    return {((cur["x"] + dx + ox) % n, (cur["y"] + dy + oy) % n, h, stance, t, lat)
-            for t, lat, ox, oy in outs}
+    moves = set()
+    for t, lat, ox, oy in outs:
+        x2, y2 = cur["x"] + dx + ox, cur["y"] + dy + oy
+        wx = "east" if x2 >= n else "west" if x2 < 0 else "none"
+        wy = "south" if y2 >= n else "north" if y2 < 0 else "none"
+        moves.add((x2 % n, y2 % n, h, stance, t, lat, wx, wy))
+    return moves
+
+
+FIELDS = ("x", "y", "heading", "stance", "t_nd", "lateral", "wrap_x", "wrap_y")
 
 
 def test_moves_match_an_explicit_enumeration() -> None:
@@ -111,29 +121,40 @@ def test_moves_match_an_explicit_enumeration() -> None:
                                                                       "no U-turn", "after cro",
                                                                       "the entry"))]
     rng = random.Random(7)
-    checked = 0
-    for _ in range(60):
+    checked = wraps = 0
+    for k in range(80):
         cur = {"x": rng.randrange(n), "y": rng.randrange(n), "heading": rng.randrange(16),
                "stance": rng.choice(["left", "right"]), "t_nd": "nominal", "lateral": "none",
-               "req": "stop", "prev": "east", "step": rng.choice(["stand", *steps]),
+               "wrap_x": "none", "wrap_y": "none", "req": "stop", "prev": "east",
+               "step": rng.choice(["stand", *steps]),
                "turn": rng.choice(["left", "none", "right"]), "dz": "flat"}
+        if k % 4 == 0:  # near an edge, so that the moves wrap
+            cur[rng.choice(["x", "y"])] = rng.choice([0, 1, n - 2, n - 1])
         want = explicit_moves(cur, n, spec.fine.fx, steps)
+        wraps += sum(1 for m in want if m[6:] != ("none", "none"))
         # every explicit move is allowed, and the game allows no other (over a neighbourhood
         # that holds every move a step can make)
         cands = set(want)
-        for (x2, y2, h2, s2, t, lat) in list(want):
+        for (x2, y2, h2, s2, t, lat, wx, wy) in list(want):
             for ddx in (-1, 0, 1):
                 for ddy in (-1, 0, 1):
                     for tt, ll in (("nominal", "none"), ("forward", "none"), ("nominal", "left")):
-                        cands.add(((x2 + ddx) % n, (y2 + ddy) % n, h2, s2, tt, ll))
-            cands.add((x2, y2, (h2 + 1) % 16, s2, t, lat))
-            cands.add((x2, y2, h2, "left" if s2 == "right" else "right", t, lat))
-        for x2, y2, h2, s2, t, lat in cands:
-            nxt = dict(cur, x=x2, y=y2, heading=h2, stance=s2, t_nd=t, lateral=lat)
+                        cands.add(((x2 + ddx) % n, (y2 + ddy) % n, h2, s2, tt, ll, wx, wy))
+            cands.add((x2, y2, (h2 + 1) % 16, s2, t, lat, wx, wy))
+            cands.add((x2, y2, h2, "left" if s2 == "right" else "right", t, lat, wx, wy))
+            for flags in (("none", "none"), ("east", "none"), ("west", "none"),
+                          ("none", "north"), ("none", "south")):
+                cands.add((x2, y2, h2, s2, t, lat, *flags))
+        for cand in cands:
+            nxt = dict(cur, **dict(zip(FIELDS, cand, strict=True)))
             allowed = rho(motion, cur, nxt)
-            assert allowed == ((x2, y2, h2, s2, t, lat) in want), (cur, nxt)
+            assert allowed == (cand in want), (cur, nxt)
             checked += 1
-    assert checked > 1000
+            if allowed:  # the runtime derives the same flags from the two waypoints
+                derived = spec.with_crossings({"x": cur["x"], "y": cur["y"]},
+                                              {"x": nxt["x"], "y": nxt["y"]})
+                assert (derived["wrap_x"], derived["wrap_y"]) == (nxt["wrap_x"], nxt["wrap_y"])
+    assert checked > 1000 and wraps > 10
 
 
 def test_crossing_is_the_wrap_into_the_requested_cell() -> None:
@@ -141,20 +162,21 @@ def test_crossing_is_the_wrap_into_the_requested_cell() -> None:
     n = spec.fine.cols
     cur = {"x": n - 2, "y": 6, "heading": 4, "stance": "left", "t_nd": "nominal",
            "lateral": "none", "req": "east", "prev": "east", "step": "m1", "turn": "none",
-           "dz": "flat"}
+           "dz": "flat", "wrap_x": "none", "wrap_y": "none"}
     dx = spec.delta(4, "m1")[0]
     nxt = dict(cur, x=(n - 2 + dx) % n, stance="right", req="north", prev="east",
-               step="s1", turn="none")
+               step="s1", turn="none", wrap_x="east")
     assert rho(game.env_safety, cur, nxt)           # the request may change after crossing
     assert not rho(game.env_safety, cur, dict(nxt, prev="north"))  # entry side is the west
     assert rho(game.sys_safety, cur, nxt)
     live = game.sys_liveness[0].formula
     assert ev(live, cur, nxt)
-    assert not ev(live, cur, dict(nxt, x=cur["x"]))
+    assert not ev(live, cur, dict(nxt, x=cur["x"], wrap_x="none"))
     # crossing north while asked for east breaks the system's guarantee
     cur_n = dict(cur, x=6, y=1, heading=0, req="east", prev="north")
     nxt_n = dict(cur_n, y=(1 - spec.delta(0, "m1")[1] * -1) % n, stance="right", step="s1")
     nxt_n["y"] = (1 + spec.delta(0, "m1")[1]) % n
+    nxt_n["wrap_y"] = "north"
     assert not rho(game.sys_safety, cur_n, nxt_n)
 
 
@@ -164,7 +186,7 @@ def test_keep_out_bands_and_eq_3_1_3_2() -> None:
     assert k == 2  # b_safety 0.2 m on 0.1 m fine cells: centres closer than 0.2 m
     base = {"x": 6, "y": 6, "heading": 4, "stance": "left", "t_nd": "nominal",
             "lateral": "none", "req": "east", "prev": "east", "step": "s1", "turn": "none",
-            "dz": "flat"}
+            "dz": "flat", "wrap_x": "none", "wrap_y": "none"}
     ok = dict(base, x=8, stance="right")
     assert rho(game.sys_safety, base, ok)
     assert not rho(game.sys_safety, base, dict(ok, y=0))      # north band: neither entry nor exit
@@ -213,3 +235,87 @@ def test_stairs_terrain_profiles() -> None:
     assert sorted(set(stairs.heights)) == [0, 200, 400, 600]  # three 0.2 m risers
     assert t.height(m.grid, (5, 2), 3) == pytest.approx(0.6)
     assert m.grid.ground((4, 2)) == pytest.approx(0.3)
+
+
+STAIRS = """mission steps
+world w {
+  cell 1.2 m
+  fine 12 x 12
+  legend { 'u': free(height 0.4 m)  's': stairs(up 0.2 m) }
+  map \"\"\"
+    #####
+    ..ssu
+    #####
+  \"\"\"
+}
+keyframes kf {
+  step_length s1 0.21 m, s2 0.24 m, m1 0.28 m, m2 0.31 m
+  heading left 22.5 deg, none 0 deg, right -22.5 deg
+  step_height flat 0 m, up1 0.1 m, down1 -0.1 m, up2 0.2 m, down2 -0.2 m
+  lateral dy1 0.05 m, dy2 0.14 m
+  b_safety 0.2 m
+}
+agent cassie : biped {
+  start (0, 1) heading east
+  no uturns
+  keyframes kf
+  task visit (4, 1) then (0, 1) forever
+}
+"""
+
+
+def test_step_heights_match_an_explicit_enumeration() -> None:
+    """The step height chosen with an action is the terrain rise of every landing of that step
+    (every outcome; across the east/west edge in any profile the next cell may have)."""
+    game, spec = lower_action_mission(parse_mission(STAIRS, "steps.stride"))
+    n = spec.fine.cols
+    profiles = spec.terrain.profiles
+    assert len(profiles) > 1
+    steps = dict(spec.steps)
+    mm = dict(spec.heights)
+    table = [c for c in game.sys_safety if c.label.startswith("on ")]
+    assert table
+    rng = random.Random(3)
+    allowed_some = refused_some = 0
+    for _ in range(400):
+        p = rng.choice(profiles)
+        step, turn = rng.choice(list(steps)), rng.choice(["left", "none", "right"])
+        at = {"x": rng.randrange(n), "y": 6, "heading": rng.randrange(16), "stance": "left",
+              "t_nd": "nominal", "lateral": "none", "req": "east", "prev": "east",
+              "wrap_x": "none", "wrap_y": "none", "terrain": p.name, "step": step,
+              "turn": turn}
+        # the explicit landings of this action: every outcome of the step it starts
+        landings = explicit_moves(at, n, spec.fine.fx, steps)
+        rises = set()
+        for x2, _y2, _h, _s, _t, _l, wx, _wy in landings:
+            base = p.heights[at["x"]]
+            if wx == "none":
+                rises.add(p.heights[x2] - base)
+            elif wx == "east":
+                rises |= {q.heights[x2] + p.east - base for q in profiles}
+            else:
+                rises |= {q.heights[x2] - q.east - base for q in profiles}
+        for dz, h in mm.items():
+            chosen = dict(at, dz=dz)
+            ok = rho(table, {}, chosen)  # the table reads only the chosen (next) state
+            assert ok == (rises == {h}), (chosen, rises)
+            allowed_some += ok
+            refused_some += not ok
+    assert allowed_some > 50 and refused_some > 50
+
+
+def test_a_step_across_the_north_edge_is_flat() -> None:
+    game, spec = lower_action_mission(parse_mission(STAIRS, "steps.stride"))
+    rule = [c for c in game.sys_safety if c.label.startswith("a step across the north")]
+    assert len(rule) == 1
+    cur = {"step": "s1", "dz": "up1"}
+    assert not rho(rule, cur, {"wrap_y": "north"})
+    assert rho(rule, cur, {"wrap_y": "none"})
+    assert rho(rule, dict(cur, dz="flat"), {"wrap_y": "south"})
+
+
+def test_a_step_longer_than_half_the_fine_grid_is_diagnosed() -> None:
+    text = MISSION.format(n=6, cell=0.6, uturns="no uturns")
+    with pytest.raises(StrideError) as err:
+        action_spec(parse_mission(text, "m.stride"))
+    assert "half the 6 x 6 fine grid" in err.value.diagnostics[0].message

@@ -13,7 +13,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,6 +27,7 @@ from stride.compiler.machine import Machine
 from stride.dsl.check import Mission, parse_mission
 from stride.dsl.diagnostics import Diagnostic, StrideError
 from stride.runtime.controller import Controller, load
+from stride.runtime.controller.controller import Outputs
 from stride.runtime.controller.meta import ControllerError, ControllerInfo, read_info
 
 Progress = Callable[[str], None]
@@ -41,6 +42,29 @@ class Planners:
     nodes: dict[str, int] = field(default_factory=dict)
     seconds: dict[str, float] = field(default_factory=dict)
     """Compile seconds per planner (empty when reused from the directory)."""
+
+
+class ActionController(Controller):
+    """The action planner's controller, fed the crossing flags its game reads (``wrap_x``,
+    ``wrap_y``: the sides the waypoint wrapped through) from consecutive waypoints, so callers
+    pass the waypoint, heading, stance, outcome, request and entry side only."""
+
+    def __init__(self, ctrl: Controller, spec: ActionSpec) -> None:
+        super().__init__(ctrl.info, ctrl.backend)
+        self.spec = spec
+        self._accepted: dict[str, object] | None = None
+
+    def init(self, inputs: Mapping[str, object]) -> Outputs:
+        full = self.spec.with_crossings(None, inputs)
+        out = super().init(full)
+        self._accepted = full
+        return out
+
+    def step(self, inputs: Mapping[str, object]) -> Outputs:
+        full = self.spec.with_crossings(self._accepted, inputs)
+        out = super().step(full)
+        self._accepted = full
+        return out
 
 
 def read_mission(path: str | Path) -> tuple[Mission, str]:
@@ -148,6 +172,8 @@ def planners(path: str | Path, directory: str | Path, backend: str = "python",
             seconds[role] = time.perf_counter() - t0
             write(comp.files, out / name)
         ctrl = load(json_path, backend)
+        if role == "action":
+            ctrl = ActionController(ctrl, spec)
         result[role] = ctrl
         nodes[role] = ctrl.info.num_nodes
     return Planners(mission, spec, result["navigation"], result["action"], nodes, seconds)

@@ -85,6 +85,14 @@ def action_spec(m: Mission) -> ActionSpec:
         if fine.delta(0, d) == (0, 0):
             bag.error(f"step length {d_name} = {d:g} m is shorter than half a fine cell "
                       f"({fine.fy:.3f} m)", agent.span, hint="use a coarser fine grid")
+    if steps:
+        longest_name, longest = steps[-1]
+        reach = max(max(abs(a) for a in fine.delta(h, longest)) for h in range(16)) + 1
+        if reach > (min(cols, rows) - 1) // 2:
+            bag.error(f"step length {longest_name} = {longest:g} m moves the waypoint up to "
+                      f"{reach} fine cells, half the {cols} x {rows} fine grid or more "
+                      "(a crossing into the next cell would not be told from a step)",
+                      agent.span, hint="use a finer grid ('fine 26 x 26') or shorter steps")
     bag.raise_if_errors()
     if agent.start not in terrain.by_cell or terrain.by_cell[agent.start] != FLAT:
         raise StrideError(Diagnostic.error(f"agent '{agent.name}' starts on stairs",

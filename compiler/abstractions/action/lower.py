@@ -7,6 +7,9 @@ Players (the thesis' naming: e_HL is the *environment*, the robot's state):
           stance ∈ {left, right}      i_st                                             env
           t_nd ∈ {nominal, forward, backward}, lateral ∈ {none, left, right}
                                       nondeterministic transition flags (§3.2, Fig 3.7) env
+          wrap_x ∈ {none, east, west}, wrap_y ∈ {none, north, south}
+                                      the edge the last step wrapped through: the crossing
+                                      into a neighbouring coarse cell (:mod:`.motion`)  env
           req ∈ {stop, north, east, south, west}   the navigation action: the exit     env
           prev ∈ {north, east, south, west}        the previous exit (entry = its opposite)
           terrain                     fine-terrain profile of this cell, revealed at the
@@ -18,7 +21,8 @@ environment picks the outcome, then the system picks the next action knowing it:
 
     ρe  heading′ = heading + Δh(turn) (mod 16); stance alternates; (x′, y′) = (x, y) +
         Δ(heading′, step) + shift(t_nd′, lateral′) on the torus — the per-heading table of
-        :mod:`.geometry`; t_nd ≠ nominal only on straight steps (sagittal perturbation, eq.
+        :mod:`.geometry`, written per axis and delta value (:mod:`.motion`), which also sets
+        the wrap flags; t_nd ≠ nominal only on straight steps (sagittal perturbation, eq.
         3.3), lateral ≠ none only on the step that completes a turn (§3.6.2: "waypoint
         correction only occurs in the last step of a turning sequence"), never both; standing
         changes nothing.  req changes only once the robot crossed into the requested cell (or
@@ -28,14 +32,21 @@ environment picks the outcome, then the system picks the next action knowing it:
         cardinal heading; a turn, once begun, goes on in the same direction until the heading
         is cardinal; the first step of a turn is the inward or outward step length (eqs.
         3.1–3.2); consecutive actions are permitted by the verified library's transition table
-        (§3.3); the step height equals the terrain height difference of the step, whatever
-        the outcome (so no foot lands on a tread edge); req = stop ⇒ stand.
+        (§3.3); the step height chosen with an action equals the terrain height difference of
+        every landing of that step, whatever the outcome (:mod:`.heights`: no foot lands on a
+        tread edge); req = stop ⇒ stand.
     G   □◇ (req = stop ∨ the robot crossed into the requested neighbour).
+
+Crossings are read from the wrap flags, never by comparing x with x′, and the step height is
+decided with the action rather than checked on its execution, so that only ρe relates the
+current waypoint to the next (measured on the 26 × 26 chapter 3 game: solving 117 s → 7 s
+flat, 891 s → 54 s with the stairs; see benchmarks/reports/action_planner.md).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 from stride.compiler import ir
@@ -48,17 +59,23 @@ from stride.compiler.abstractions.action.geometry import (
     FineGrid,
     unit,
 )
+from stride.compiler.abstractions.action.heights import height_table, landing_offsets
+from stride.compiler.abstractions.action.motion import (
+    AXES,
+    LATERAL,
+    T_ND,
+    WRAP_X,
+    WRAP_Y,
+    delta_table,
+    entries_formula,
+    torus_move,
+)
 from stride.compiler.abstractions.action.terrain import FLAT, Terrain
 from stride.compiler.abstractions.common import LoweringContext
 from stride.dsl.diagnostics import Span
-from stride.dsl.world import runs
 
 REQUESTS = ("stop", *SIDES)
-T_ND = ("nominal", "forward", "backward")
-LATERAL = ("none", "left", "right")
 STANCE = ("left", "right")
-OUTCOMES = (("nominal", "none"), ("forward", "none"), ("backward", "none"),
-            ("nominal", "left"), ("nominal", "right"))
 
 
 @dataclass(frozen=True)
@@ -94,6 +111,12 @@ class ActionSpec:
     def delta(self, h: int, step: str) -> tuple[int, int]:
         return self.fine.delta(h, dict(self.steps)[step])
 
+    def move(self, h: int, step: str, t_nd: str, lateral: str) -> tuple[int, int]:
+        """The waypoint's move of a step at (final) heading ``h`` with the given outcome."""
+        dx, dy = self.delta(h, step)
+        sx, sy = self.shift(h, t_nd, lateral)
+        return dx + sx, dy + sy
+
     def shift(self, h: int, t_nd: str, lateral: str) -> tuple[int, int]:
         if t_nd != "nominal":
             ux, uy = unit(h)
@@ -102,6 +125,25 @@ class ActionSpec:
             ux, uy = unit(h + (4 if lateral == "right" else -4))
             return ux, uy
         return 0, 0
+
+    def with_crossings(self, last: Mapping[str, object] | None,
+                       inputs: Mapping[str, object]) -> dict[str, object]:
+        """The controller's inputs with its crossing flags (``wrap_x``, ``wrap_y``: the sides
+        the waypoint wrapped through since ``last``, the previous inputs; none at the start)
+        added when the caller gave only the waypoint.  A wrap is a jump of more than half the
+        grid, which no step makes otherwise (:func:`~.action_spec` checks)."""
+        out = dict(inputs)
+        if "wrap_x" in out and "wrap_y" in out:
+            return out
+        wx = wy = "none"
+        if last is not None:
+            x0, y0, x1, y1 = (int(str(v)) for v in (last["x"], last["y"], out["x"], out["y"]))
+            half_x, half_y = self.fine.cols // 2, self.fine.rows // 2
+            wx = "east" if x0 - x1 > half_x else "west" if x1 - x0 > half_x else "none"
+            wy = "north" if y1 - y0 > half_y else "south" if y0 - y1 > half_y else "none"
+        out.setdefault("wrap_x", wx)
+        out.setdefault("wrap_y", wy)
+        return out
 
 
 def _v(name: str, primed: bool = False) -> ir.Var:
@@ -132,19 +174,6 @@ def _torus(cur: ir.Expr, nxt: ir.Expr, d: int, size: int) -> ir.Expr:
         ir.And((ir.Compare("<", cur, _c(k)), ir.Compare("=", nxt, ir.Add(cur, _c(size - k)))))))
 
 
-def crossed(side: str, fine: FineGrid) -> ir.Expr:
-    """The move (x, y) → (x′, y′) wrapped through ``side`` (a jump over half the grid)."""
-    x, y, x2, y2 = _v("x"), _v("y"), _v("x", True), _v("y", True)
-    hx, hy = _c(fine.cols // 2), _c(fine.rows // 2)
-    if side == "east":
-        return ir.Compare("<", ir.Add(x2, hx), x)
-    if side == "west":
-        return ir.Compare("<", ir.Add(x, hx), x2)
-    if side == "north":
-        return ir.Compare("<", ir.Add(y, hy), y2)
-    return ir.Compare("<", ir.Add(y2, hy), y)
-
-
 def band(side: str, fine: FineGrid, primed: bool) -> ir.Expr:
     x, y = _v("x", primed), _v("y", primed)
     if side == "west":
@@ -154,12 +183,6 @@ def band(side: str, fine: FineGrid, primed: bool) -> ir.Expr:
     if side == "north":
         return ir.Compare("<", y, _c(fine.band_y))
     return ir.Compare(">", y, _c(fine.rows - 1 - fine.band_y))
-
-
-def _cols_in(var: ir.Expr, cols: list[int]) -> ir.Expr:
-    return ir.disj([ir.Compare("=", var, _c(a)) if a == b else
-                    ir.And((ir.Compare(">=", var, _c(a)), ir.Compare("<=", var, _c(b))))
-                    for a, b in runs(cols)])
 
 
 def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span | None,
@@ -173,7 +196,8 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     sys: ir.Owner = "sys"
     # declaration order is the BDD order: the discrete state above the waypoint, so every
     # set is, per (request, heading, action), a region of the fine grid (measured: with the
-    # waypoint on top the fixpoint's sets grew past 200k nodes)
+    # waypoint on top the fixpoint's sets grew past 200k nodes); each crossing flag right
+    # above the coordinate whose wrap it records
     profiles = tuple(p.name for p in spec.terrain.profiles)
     ctx.var("req", ir.EnumDomain(REQUESTS), env, span)
     ctx.var("prev", ir.EnumDomain(SIDES), env, span)
@@ -186,7 +210,9 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     ctx.var("dz", ir.EnumDomain(height_names), sys, span)
     ctx.var("t_nd", ir.EnumDomain(T_ND), env, span)
     ctx.var("lateral", ir.EnumDomain(LATERAL), env, span)
+    ctx.var("wrap_x", ir.EnumDomain(WRAP_X), env, span)
     ctx.var("x", ir.IntDomain(0, fine.cols - 1), env, span)
+    ctx.var("wrap_y", ir.EnumDomain(WRAP_Y), env, span)
     ctx.var("y", ir.IntDomain(0, fine.rows - 1), env, span)
 
     x0, y0, h0 = spec.start
@@ -195,7 +221,8 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
                      (ir.Compare("=", _v("heading"), _c(h0)), "heading"),
                      (ir.eq("stance", "left"), "stance"), (ir.eq("t_nd", "nominal"), "t_nd"),
                      (ir.eq("lateral", "none"), "lateral"), (ir.eq("req", "stop"), "req"),
-                     (ir.eq("prev", spec.start_side), "prev")):
+                     (ir.eq("prev", spec.start_side), "prev"),
+                     (ir.eq("wrap_x", "none"), "wrap_x"), (ir.eq("wrap_y", "none"), "wrap_y")):
         ctx.env_init(f, span, f"the waypoint starts with {label} as in the mission")
     if staired:
         ctx.env_init(ir.eq("terrain", spec.start_terrain), span, "the start cell's terrain")
@@ -206,11 +233,13 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     stand = ir.eq("step", "stand")
     moving = ir.Not(stand)
     cardinal_next = _cardinal(True)
-    any_cross = ir.disj([crossed(s, fine) for s in SIDES])
+    any_cross = ir.Or((ir.Not(ir.eq("wrap_x", "none", True)),
+                       ir.Not(ir.eq("wrap_y", "none", True))))
 
     # -- ρe: executing the action ---------------------------------------------------------
     ctx.env_safety(ir.Implies(stand, ir.conj([
         ir.Compare("=", _v("x", True), _v("x")), ir.Compare("=", _v("y", True), _v("y")),
+        ir.eq("wrap_x", "none", True), ir.eq("wrap_y", "none", True),
         ir.Compare("=", _v("heading", True), _v("heading")),
         ir.Compare("=", _v("stance", True), _v("stance")),
         ir.eq("t_nd", "nominal", True), ir.eq("lateral", "none", True)])), span,
@@ -227,25 +256,18 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     ctx.env_safety(ir.Implies(ir.Not(ir.eq("lateral", "none", True)), ir.conj([
         moving, ir.Not(straight), cardinal_next, ir.eq("t_nd", "nominal", True)])), span,
         "lateral waypoint corrections on the last step of a turn only (§3.6.2)")
-    for h in range(HEADINGS):
-        for sname, _ in spec.steps:
-            outs = []
-            for t, lat in OUTCOMES:
-                dx, dy = spec.delta(h, sname)
-                sx, sy = spec.shift(h, t, lat)
-                outs.append(ir.conj([
-                    ir.eq("t_nd", t, True), ir.eq("lateral", lat, True),
-                    _torus(_v("x"), _v("x", True), dx + sx, fine.cols),
-                    _torus(_v("y"), _v("y", True), dy + sy, fine.rows)]))
-            ctx.env_safety(ir.Implies(ir.And((ir.eq("step", sname),
-                                              ir.Compare("=", _v("heading", True), _c(h)))),
-                                      ir.disj(outs)), span,
-                           f"a {sname} step at heading {h} moves the waypoint by "
-                           f"{spec.delta(h, sname)} fine cells, ±1 for t_nd and lateral")
+    table = delta_table(tuple(n for n, _ in spec.steps), spec.move)
+    for (coord, flag, pos, neg), size, per_delta in zip(AXES, (fine.cols, fine.rows), table,
+                                                        strict=True):
+        for d, entries in per_delta.items():
+            ctx.env_safety(ir.Implies(entries_formula(entries),
+                                      torus_move(coord, flag, d, size, pos, neg)), span,
+                           f"the steps whose table entry (step, heading′, outcome) moves the "
+                           f"waypoint by {d:+d} in {coord} (torus; {flag} records a wrap)")
     # -- ρe: the navigation planner's requests ---------------------------------------------
     for side in SIDES:
         here = ir.eq("req", side)
-        ctx.env_safety(ir.Implies(ir.And((here, ir.Not(crossed(side, fine)))),
+        ctx.env_safety(ir.Implies(ir.And((here, ir.Not(_crossed(side)))),
                                   ir.eq("req", side, True)), span,
                        f"the request {side} stands until the robot crossed {side}")
         ctx.env_safety(ir.Implies(here, ir.Not(ir.eq("req", OPPOSITE[side], True))), span,
@@ -253,7 +275,7 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
         ctx.env_safety(ir.Implies(ir.And((ir.eq("req", "stop"), ir.eq("prev", side))),
                                   ir.Not(ir.eq("req", OPPOSITE[side], True))), span,
                        "no U-turn after a stop either")
-        ctx.env_safety(ir.Implies(ir.And((here, crossed(side, fine))), ir.eq("prev", side, True)),
+        ctx.env_safety(ir.Implies(ir.And((here, _crossed(side))), ir.eq("prev", side, True)),
                        span, f"after crossing {side} the entry side is {OPPOSITE[side]}")
     ctx.env_safety(ir.Implies(ir.Not(any_cross), ir.Compare("=", _v("prev", True), _v("prev"))),
                    span, "the entry side changes only at a crossing")
@@ -261,7 +283,7 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
         ctx.env_safety(ir.Implies(ir.Not(any_cross),
                                   ir.Compare("=", _v("terrain", True), _v("terrain"))), span,
                        "the terrain changes only at a crossing")
-        ctx.env_safety(ir.Implies(ir.Or((crossed("north", fine), crossed("south", fine))),
+        ctx.env_safety(ir.Implies(ir.Not(ir.eq("wrap_y", "none", True)),
                                   ir.eq("terrain", FLAT, True)), span,
                        "stairs run east–west: north and south neighbours are flat")
 
@@ -276,8 +298,7 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
                        f"the waypoint keeps b_safety from the {a}-{b} diagonal neighbour")
         del a, b
     for side in SIDES:
-        ctx.sys_safety(ir.Implies(crossed(side, fine), ir.And((ir.eq("req", side),
-                                                               cardinal_next))),
+        ctx.sys_safety(ir.Implies(_crossed(side), ir.And((ir.eq("req", side), cardinal_next))),
                        span, f"the robot crosses {side} only when asked to, at a cardinal "
                              "heading")
     ctx.sys_safety(ir.Implies(ir.eq("req", "stop", True), ir.eq("step", "stand", True)), span,
@@ -317,52 +338,43 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     ctx.sys_safety(ir.Implies(stand, ir.Or((ir.eq("step", "stand", True),
                                             ir.eq("turn", spec.none_turn, True)))), span,
                    "from standing the robot starts with a straight step")
-    _step_heights(ctx, spec, span, moving, any_cross, staired)
+    _step_heights(ctx, spec, span, staired)
 
     # -- goal ---------------------------------------------------------------------------------
     ctx.sys_liveness(ir.disj([ir.eq("req", "stop")] + [
-        ir.And((ir.eq("req", s), crossed(s, fine))) for s in SIDES]), span,
+        ir.And((ir.eq("req", s), _crossed(s))) for s in SIDES]), span,
         "the robot leaves the cell into the neighbour the navigation planner commanded")
     ctx.bag.raise_if_errors()
     return ctx.game(name, source)
+
+
+def _crossed(side: str) -> ir.Expr:
+    """The environment's move wrapped through ``side`` (its crossing flag)."""
+    return ir.eq("wrap_x" if side in ("east", "west") else "wrap_y", side, True)
 
 
 def _cardinal(primed: bool) -> ir.Expr:
     return ir.disj([ir.Compare("=", _v("heading", primed), _c(h)) for h in CARDINAL.values()])
 
 
-def _step_heights(ctx: LoweringContext, spec: ActionSpec, span: Span | None, moving: ir.Expr,
-                  any_cross: ir.Expr, staired: bool) -> None:
-    """dz = terrain(x′) − terrain(x) for the step just executed, whatever its outcome."""
-    fine = spec.fine
-    x, x2 = _v("x"), _v("x", True)
-    if not staired:
-        ctx.sys_safety(ir.Implies(moving, ir.eq("dz", spec.flat_height)), span,
-                       "on flat ground every step height is zero")
-        return
-    profiles = spec.terrain.profiles
-    for hname, mm in spec.heights:
-        cases: list[ir.Expr] = []
-        for p in profiles:
-            lv = p.levels()
-            inside = [ir.And((_cols_in(x, lv[a]), _cols_in(x2, lv[b])))
-                      for a in lv for b in lv if b - a == mm]
-            cases.append(ir.Implies(ir.And((ir.eq("terrain", p.name), ir.Not(any_cross))),
-                                    ir.disj(inside)))
-            for q in profiles:
-                lq = q.levels()
-                east = [ir.And((_cols_in(x, lv[a]), _cols_in(x2, lq[b])))
-                        for a in lv for b in lq if b + p.east - a == mm]
-                west = [ir.And((_cols_in(x, lv[a]), _cols_in(x2, lq[b])))
-                        for a in lv for b in lq if b - q.east - a == mm]
-                both = ir.And((ir.eq("terrain", p.name), ir.eq("terrain", q.name, True)))
-                cases.append(ir.Implies(ir.And((both, crossed("east", fine))), ir.disj(east)))
-                cases.append(ir.Implies(ir.And((both, crossed("west", fine))), ir.disj(west)))
-        ns = ir.Or((crossed("north", fine), crossed("south", fine)))
-        if mm != 0:
-            cases.append(ir.Not(ns))
-        ctx.sys_safety(ir.Implies(ir.And((moving, ir.eq("dz", hname))), ir.conj(cases)), span,
-                       f"step height {hname} ({mm} mm) only where the fine terrain rises by it")
+def _step_heights(ctx: LoweringContext, spec: ActionSpec, span: Span | None,
+                  staired: bool) -> None:
+    """dz′ is the terrain height difference of the chosen step, whatever its outcome
+    (:mod:`.heights`); a north or south crossing is a flat step."""
+    actions: dict[tuple[int, ...], list[tuple[str, str, int]]] = {}
+    for sname, _ in spec.steps:
+        for tname, dh, _ in spec.turns:
+            for h in range(HEADINGS):
+                offs = landing_offsets(spec.delta, spec.shift, sname, dh, h)
+                actions.setdefault(offs, []).append((sname, tname, h))
+    for formula, label in height_table(spec.terrain.profiles, spec.heights,
+                                       dict(sorted(actions.items())), staired):
+        ctx.sys_safety(formula, span, label)
+    if staired:
+        ctx.sys_safety(ir.Implies(ir.And((ir.Not(ir.eq("wrap_y", "none", True)),
+                                          ir.Not(ir.eq("step", "stand")))),
+                                  ir.eq("dz", spec.flat_height)), span,
+                       "a step across the north or south edge is flat (stairs run east–west)")
 
 
 def heading_steps(delta_theta: float) -> int | None:
