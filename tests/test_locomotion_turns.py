@@ -76,10 +76,11 @@ def test_turn_away_from_stance_foot_and_fast_turn_toward_it_keep_b_safety() -> N
     assert np.abs(np.asarray(fast.delta_y1_n) + np.asarray(fast.delta_y2_n)).min() < P.b_safety
 
 
-@pytest.mark.xfail(strict=True, reason="open: the decision maker walks at v_apex,min = 0.2 m/s "
-                   "(λ keeps v_apex,n = v_apex,c and accelerating breaks b_safety), so a turn "
-                   "that starts toward the stance foot diverges (stride simulate ch3: 16 "
-                   "violations per path)")
+@pytest.mark.xfail(strict=True, reason="open, and not a decision-maker bug: no velocity plan "
+                   "over the turn keeps b_safety when its first step goes toward the stance foot "
+                   "(horizon.plan from every state straight walking reaches, see "
+                   "test_locomotion_horizon); the authors' action spec forbids such turn starts "
+                   "at cardinal headings - the action game must too (eq. 3.2)")
 def test_first_turn_step_toward_stance_foot_after_straight_walking_keeps_b_safety() -> None:
     # the walker's start: standing, left stance foot, then straight medium steps, then a left
     # turn whose first step (eq. 3.2: toward the stance foot) is small2

@@ -123,3 +123,25 @@ def turning_viable(p: KeyframeParams, first: float, rest: float, dtheta: float,
             return False
         v, dy1, dy2 = c.v_apex_n, c.delta_y1_n, c.delta_y2_n
     return True
+
+
+def choice_at(p: KeyframeParams, d: float, v_c: float, dy1_c: float, dy2_c: float,
+              dtheta: float, v_n: float) -> Choice | None:
+    """The plans of one keyframe for a given next apex velocity ``v_n`` (chosen by the
+    horizon planner, :mod:`stride.runtime.locomotion.horizon`); None when the transition is
+    not safe (Theorems 2.1.1–2.1.2) or its sagittal plan has no switch."""
+    w = p.omega
+    one = np.array([v_n])
+    if not bool(np.asarray(transition_safe(v_c, one, d, dtheta, dy2_c, w, p.v_switch_max))[0]):
+        return None
+    rot = rotate_apex(v_c, dy1_c, dy2_c, dtheta)
+    sag = plan_sagittal(d, np.asarray(rot.v_x, dtype=float) * np.ones(1), one, w,
+                        np.asarray(rot.delta_x, dtype=float) * np.ones(1))
+    t1, t2 = np.asarray(sag.t_fhws), np.asarray(sag.t_shws)
+    if not (np.isfinite(t1).all() and np.isfinite(t2).all() and (t2 > 0).all()):
+        return None
+    lat = plan_lateral(sag, rot)
+    y1 = float(np.asarray(lat.delta_y1_n).reshape(-1)[0])
+    y2 = float(np.asarray(lat.delta_y2_n).reshape(-1)[0])
+    lam = float(_cost(p, dtheta, dy1_c, dy2_c, np.array([y1]), np.array([y2]))[0])
+    return Choice(float(v_n), y1, y2, lam, sag, lat, abs(y1 + y2) <= p.b_safety)

@@ -27,8 +27,9 @@ import numpy as np
 from stride.compiler.abstractions.action.geometry import CARDINAL, OPPOSITE, yaw_of
 from stride.compiler.abstractions.navigation import DELTA
 from stride.runtime.controller import AssumptionViolation, Controller
+from stride.runtime.hierarchy import preview
 from stride.runtime.hierarchy.controllers import Planners
-from stride.runtime.hierarchy.walker import Push, StepResult, Walker
+from stride.runtime.hierarchy.walker import HORIZON, Push, StepResult, Walker
 
 ROBOT_RADIUS = 0.35
 """Cassie's footprint radius about its CoM (m), for the continuous collision check."""
@@ -185,9 +186,18 @@ class Hierarchy:
                                     "t_nd": t_nd, "lateral": lateral, "req": req, "prev": prev}
             if staired:
                 d["terrain"] = terrain
+            # the crossing flags, where the action game has them, follow from the last inputs
+            flags = getattr(spec, "with_crossings", None)
+            return dict(flags(given[-1] if given else None, d)) if flags else d
+
+        # the inputs last given to the action planner (the state its current node is in)
+        given: list[dict[str, object]] = []
+
+        def told(d: dict[str, object]) -> dict[str, object]:
+            given[:] = [d]
             return d
 
-        act_out: Mapping[str, object] = act.init(act_inputs("nominal", "none"))
+        act_out: Mapping[str, object] = act.init(told(act_inputs("nominal", "none")))
         wx, wy = self.world(cell, x, y)
         report = p.mission.keyframes[self.agent.keyframes or ""]
         params = report.library.to_params()  # type: ignore[attr-defined]
@@ -213,6 +223,8 @@ class Hierarchy:
                     if req == "stop":  # a stopped robot: every standing keyframe is a nav step
                         nav_out = self._nav_step(nav, obs, walker.t)
                         req = str(nav_out[f"{a}.action"])
+                    walker.shift_weight(res, preview.after(act.info, act.node, spec,
+                                                           act_inputs(t_nd, lateral), HORIZON))
                 else:
                     kind = "walk"
                     dh, dtheta = turns[turn]
@@ -227,8 +239,9 @@ class Hierarchy:
                         log.pushes += 1
                     target = self.world(cell, nx, ny)
                     ground = self._ground_at(cell, nx, ny)
+                    ahead = preview.keyframes(act.info, act.node, spec, given[-1], HORIZON - 1)
                     res = walker.step(steps_d[step], dtheta, heights[dz] / 1000.0, target, ground,
-                                      push)
+                                      push, ahead)
                     violations += res.violations
                     log.max_reach = max(log.max_reach, res.reach)
                     if res.reach > params.b_safety + 1e-9:
@@ -273,7 +286,7 @@ class Hierarchy:
                 log.records.append(rec)
                 log.violations += [f"step {k}: {v}" for v in violations]
                 try:
-                    act_out = act.step(act_inputs(t_nd, lateral))
+                    act_out = act.step(told(act_inputs(t_nd, lateral)))
                 except AssumptionViolation as err:
                     log.violations.append(f"step {k}: the action planner's assumptions were "
                                           f"broken: {err}")

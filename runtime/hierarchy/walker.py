@@ -1,13 +1,15 @@
 """The middle level of the hierarchy: one action-planner action → one keyframe for the
 phase-space planner (Algorithm 1), executed in the world frame (thesis §2.1.4, §3.6.2–3.6.3).
 
-Each step the keyframe decision maker (:func:`decide_next_apex_velocity`) picks the next apex
-velocity for the keyframe (d, Δθ, Δz_foot) and yields the sagittal and lateral phase-space
-plans; they are sampled analytically (PIPM, A.1–A.2) into a CoM trajectory, and the next foot
-lands at (d, y_foot,n) in the step's frame.  The step's apex is anchored at the action planner's
-waypoint (the fine cell's centre), so the CoM follows the high-level plan; the lateral offset
-Δy1 between waypoint and apex comes from the lateral plan.  Every step is checked against the
-safety criteria (Theorems 2.1.1–2.1.2, v_switch, Definition 2.1.3 b_safety).
+Each step the keyframe decision maker picks the next apex velocity for the keyframe
+(d, Δθ, Δz_foot) — planned over the keyframes the action planner will command next
+(:mod:`stride.runtime.locomotion.horizon`, the preview of :mod:`.preview`), so that the robot
+is fast enough before a turn and slow enough in it — and yields the sagittal and lateral
+phase-space plans; they are sampled analytically (PIPM, A.1–A.2) into a CoM trajectory, and
+the next foot lands at (d, y_foot,n) in the step's frame.  The step's apex is anchored at the
+action planner's waypoint (the fine cell's centre), so the CoM follows the high-level plan; the
+lateral offset Δy1 between waypoint and apex comes from the lateral plan.  Every step is checked
+against the safety criteria (Theorems 2.1.1–2.1.2, v_switch, Definition 2.1.3 b_safety).
 
 A waypoint correction (§3.6.2) is reported when Algorithm 1 cannot keep lateral tracking
 (Proposition 2.1.3) on the last step of a turn; a sagittal push runs the recovery of eq. 3.3,
@@ -17,10 +19,12 @@ whose foot re-placement shifts the waypoint forward or backward (t_nd).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from stride.runtime.hierarchy.choice import Choice, choose
+from stride.runtime.hierarchy.choice import Choice, choice_at, choose
+from stride.runtime.locomotion import horizon
 from stride.runtime.locomotion.keyframes import KeyframeParams
 from stride.runtime.locomotion.pipm import state_at
 from stride.runtime.locomotion.recovery import RecoveryError, recover
@@ -34,6 +38,10 @@ def _f(x: object) -> float:
 
 SAMPLES = 8
 """CoM samples per half step kept for the trajectory (figures, playback)."""
+HORIZON = 8
+"""Keyframes (this one and the previewed ones) the apex velocities are planned over."""
+WEIGHT_SHIFTS = (0.05, 0.08, 0.11, 0.14, 0.17, 0.2)
+"""|Δy2| (m) a standing keyframe may leave the CoM at beside the stance foot."""
 
 
 @dataclass(frozen=True)
@@ -89,6 +97,8 @@ class Walker:
     t: float = 0.0
     feet: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     _dtheta: float = 0.0
+    planned: horizon.HorizonPlan | None = None
+    """The last horizon plan (None when the step fell back to the one-step choice)."""
 
     def stand(self, seconds: float) -> StepResult:
         """A standing keyframe: the CoM stays over the stance foot, velocity back to v_min."""
@@ -99,7 +109,6 @@ class Walker:
                          self.stance, com)
         self.t += seconds
         self.v_apex = self.params.v_apex_min
-        self._settle()
         return res
 
     def _settle(self) -> None:
@@ -108,16 +117,70 @@ class Walker:
         s = -1.0 if self.stance == "left" else 1.0
         self.dy1, self.dy2 = s * self.params.delta_y1_d, s * self.params.delta_y2_d
 
+    def shift_weight(self, res: StepResult, preview: Sequence[horizon.Keyframe]) -> None:
+        """End a standing keyframe with the CoM moved, in double support, to the |Δy2| beside
+        the stance foot (the feet stay put, so Δy1 + Δy2 is kept) from which the previewed
+        keyframes have the best safe velocity plan; the CoM samples of ``res`` end there."""
+        p = self.params
+        s = -1.0 if self.dy2 < 0 else 1.0
+        reach = self.dy1 + self.dy2
+        other = [f for k, f in self.feet.items() if k != self.stance]
+        nrm = np.array([-math.sin(self.yaw), math.cos(self.yaw)])
+        if other and self.stance in self.feet:
+            sep = abs(float(np.dot(np.subtract(self.feet[self.stance][:2], other[0][:2]), nrm)))
+        else:
+            sep = math.inf
+        best: tuple[tuple[int, float, float], float] | None = None
+        for m in WEIGHT_SHIFTS:
+            if m > sep + 1e-9:
+                continue
+            if preview:
+                pl = horizon.plan(p, list(preview)[:HORIZON], p.v_apex_min, reach - s * m, s * m)
+                v = pl.best()
+                key = (-pl.depth, pl.first[v] if v is not None else math.inf,
+                       abs(m - p.delta_y2_d))
+            else:
+                key = (0, 0.0, abs(m - p.delta_y2_d))
+            if best is None or key < best[0]:
+                best = (key, m)
+        if best is None:
+            return
+        dy2 = s * best[1]
+        shift = (dy2 - self.dy2) * nrm
+        x, y, z = self.apex
+        self.apex = (x + float(shift[0]), y + float(shift[1]), z)
+        self.dy1, self.dy2 = reach - dy2, dy2
+        res.com[-1, 1:3] = self.apex[:2]
+
+    def decide(self, d: float, delta_theta: float,
+               preview: Sequence[horizon.Keyframe]) -> Choice | None:
+        """The next apex velocity of keyframe (d, Δθ): the first velocity of the least-λ safe
+        velocity plan over it and the previewed keyframes (the keyframe repeated once when
+        nothing is previewed, as during a turn); the one-step choice when no velocity keeps
+        b_safety even for this keyframe."""
+        p = self.params
+        ahead = list(preview)[:HORIZON - 1] or [(d, delta_theta)]
+        self.planned = horizon.plan(p, [(d, delta_theta), *ahead], self.v_apex, self.dy1,
+                                    self.dy2)
+        v = self.planned.best()
+        if v is not None:
+            c = choice_at(p, d, self.v_apex, self.dy1, self.dy2, delta_theta, v)
+            if c is not None:
+                return c
+        self.planned = None
+        return choose(p, d, self.v_apex, self.dy1, self.dy2, delta_theta)
+
     def step(self, d: float, delta_theta: float, delta_z: float,
-             waypoint: tuple[float, float], ground: float, push: Push | None = None
-             ) -> StepResult:
+             waypoint: tuple[float, float], ground: float, push: Push | None = None,
+             preview: Sequence[horizon.Keyframe] = ()) -> StepResult:
         """Execute one keyframe toward ``waypoint`` (world x, y of the fine cell's centre);
-        ``ground`` is the terrain height where the foot lands."""
+        ``ground`` is the terrain height where the foot lands; ``preview`` the keyframes the
+        action planner will command next (nominal outcomes)."""
         p = self.params
         violations: list[str] = []
         if not any(abs(delta_z - h) < 1e-6 for h in self.heights):
             violations.append(f"step height {delta_z:+.3f} m is not in the keyframe library")
-        dec = choose(p, d, self.v_apex, self.dy1, self.dy2, delta_theta)
+        dec = self.decide(d, delta_theta, preview)
         if dec is None:
             chk = check_transition(self.v_apex, p.v_apex_min, d, p.omega, delta_theta,
                                    self.dy2, p.v_switch_max)

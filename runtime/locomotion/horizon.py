@@ -1,0 +1,173 @@
+"""The keyframe decision maker over a horizon of keyframes (Algorithm 1 planned several steps
+ahead, thesis §2.1.4 and §3.3).
+
+Algorithm 1 picks v_apex,n for one keyframe.  Chosen greedily, step by step, it keeps the
+robot at v_apex,min on straight runs (λ of the next step is smallest there), and a turn whose
+step goes toward the stance foot (eq. 3.2) entered that slowly diverges laterally: no next apex
+velocity keeps the foot within b_safety of the waypoint (Definition 2.1.3).  Such a turn needs
+speed *before* it (the authors' planner walked "from 0.1 m/s rising 0.05 per step to 0.45–0.6,
+about 0.2 when turning").  This module plans the apex velocities of the next keyframes
+together: a breadth-first search over the sampled v_apex of every step, each transition
+screened by the same safety criteria as Algorithm 1 (Theorems 2.1.1–2.1.2, Corollaries 1–2,
+v_switch) and kept only if its lateral plan (Newton–Raphson foot placement) keeps
+|Δy1,n + Δy2,n| ≤ b_safety.  Among the velocity sequences that stay safe for the whole horizon
+the one of least summed λ is taken and its first velocity executed; the next step plans again
+(receding horizon).  Nothing is relaxed: a horizon with no safe sequence is reported as such.
+
+Every layer is one vectorised evaluation (states × sampled velocities); near-identical states
+are merged (grid of ``MERGE`` m/s and m) and at most ``beam`` states are kept per layer — the
+cheapest, plus the cheapest descendant of every first-step velocity still alive, so that no
+first choice is dropped while it can still reach the end of the horizon.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from stride.runtime.locomotion.keyframes import KeyframeParams
+from stride.runtime.locomotion.lateral import plan_lateral, rotate_apex
+from stride.runtime.locomotion.pipm import plan_sagittal
+from stride.runtime.locomotion.safety import transition_safe
+
+MERGE = (0.01, 0.005, 0.005)
+"""Grid (v, Δy1, Δy2) on which states of one layer count as the same."""
+
+Keyframe = tuple[float, float]
+"""(d, Δθ) of one walking step."""
+
+
+@dataclass(frozen=True)
+class Layer:
+    """The states reached after one more keyframe: apex velocity, Δy1, Δy2, summed λ and the
+    index (into the velocity samples) of the first step's v_apex,n they descend from."""
+
+    v: np.ndarray
+    y1: np.ndarray
+    y2: np.ndarray
+    cost: np.ndarray
+    root: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.v)
+
+
+def step_cost(p: KeyframeParams, dtheta: float, y1_c: np.ndarray, y2_c: np.ndarray,
+              y1: np.ndarray, y2: np.ndarray) -> np.ndarray:
+    """Algorithm 1's λ = c1|Δy1,d − Δy1,n| + c2|Δy2,d − Δy2,n|, the desired values signed for
+    the next stance side, sign = −sign(Δy1,c + Δy2,c) (Proposition 2.1.3 (ii))."""
+    steering = abs(dtheta) > 1e-12
+    side = -np.sign(y1_c + y2_c)
+    side = np.where(side == 0.0, -1.0, side)
+    dy1_d = side * (p.delta_y1_d_steering if steering else p.delta_y1_d)
+    dy2_d = side * p.delta_y2_d
+    c1, c2 = (p.c1_steering, p.c2_steering) if steering else (p.c1, p.c2)
+    return np.asarray(c1 * np.abs(dy1_d - y1) + c2 * np.abs(dy2_d - y2))
+
+
+def expand(p: KeyframeParams, layer: Layer, d: float, dtheta: float, first: bool) -> Layer:
+    """Every safe successor of every state of ``layer`` under keyframe (d, Δθ) that keeps the
+    foot within b_safety of the waypoint."""
+    w = p.omega
+    vs = p.velocity_samples()
+    safe = np.asarray(transition_safe(layer.v[:, None], vs[None, :], d, dtheta,
+                                      layer.y2[:, None], w, p.v_switch_max))
+    rows, cols = np.nonzero(safe)
+    empty = Layer(*(np.zeros(0) for _ in range(4)), np.zeros(0, dtype=np.int64))
+    if not len(rows):
+        return empty
+    rot = rotate_apex(layer.v[rows], layer.y1[rows], layer.y2[rows], dtheta)
+    sag = plan_sagittal(d, np.asarray(rot.v_x, dtype=float), vs[cols], w,
+                        np.asarray(rot.delta_x, dtype=float))
+    t1, t2 = np.asarray(sag.t_fhws), np.asarray(sag.t_shws)
+    fine = np.isfinite(t1) & np.isfinite(t2) & (t2 > 0.0)
+    if not fine.any():
+        return empty
+    rows, cols = rows[fine], cols[fine]
+    rot = rotate_apex(layer.v[rows], layer.y1[rows], layer.y2[rows], dtheta)
+    sag = plan_sagittal(d, np.asarray(rot.v_x, dtype=float), vs[cols], w,
+                        np.asarray(rot.delta_x, dtype=float))
+    lat = plan_lateral(sag, rot)
+    y1 = np.asarray(lat.delta_y1_n, dtype=float)
+    y2 = np.asarray(lat.delta_y2_n, dtype=float)
+    keep = np.abs(y1 + y2) <= p.b_safety
+    rows, cols, y1, y2 = rows[keep], cols[keep], y1[keep], y2[keep]
+    lam = step_cost(p, dtheta, layer.y1[rows], layer.y2[rows], y1, y2)
+    root = cols.astype(np.int64) if first else layer.root[rows]
+    return Layer(vs[cols], y1, y2, layer.cost[rows] + lam, root)
+
+
+def prune(layer: Layer, beam: int) -> Layer:
+    """Merge near-identical states (keeping the cheaper) and keep at most ``beam`` states plus
+    the cheapest state of every surviving first-step velocity."""
+    if not len(layer):
+        return layer
+    key = np.stack([np.round(layer.v / MERGE[0]), np.round(layer.y1 / MERGE[1]),
+                    np.round(layer.y2 / MERGE[2]), layer.root.astype(float)], axis=1)
+    order = np.lexsort((layer.cost, *key.T[::-1]))
+    k = key[order]
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = np.any(k[1:] != k[:-1], axis=1)
+    idx = order[first]
+    idx = idx[np.argsort(layer.cost[idx], kind="stable")]
+    _, per_root = np.unique(layer.root[idx], return_index=True)
+    chosen = np.union1d(idx[:beam], idx[per_root])
+    return Layer(layer.v[chosen], layer.y1[chosen], layer.y2[chosen], layer.cost[chosen],
+                 layer.root[chosen])
+
+
+@dataclass(frozen=True)
+class HorizonPlan:
+    """The outcome of planning ``requested`` keyframes ahead: ``depth`` of them have a safe
+    velocity sequence; ``first`` maps each first-step v_apex,n that reaches that depth to the
+    least summed λ of its sequences."""
+
+    requested: int
+    depth: int
+    first: dict[float, float]
+
+    @property
+    def complete(self) -> bool:
+        return self.depth == self.requested
+
+    def best(self) -> float | None:
+        """The first-step velocity of least summed λ (the smaller velocity on ties)."""
+        if not self.first:
+            return None
+        return min(self.first, key=lambda v: (self.first[v], v))
+
+
+def plan(p: KeyframeParams, keyframes: Sequence[Keyframe], v_c: float, dy1_c: float,
+         dy2_c: float, beam: int = 48) -> HorizonPlan:
+    """Plan the apex velocities of ``keyframes`` from the apex (v_apex,c, Δy1,c, Δy2,c)."""
+    vs = p.velocity_samples()
+    layer = Layer(np.array([v_c]), np.array([dy1_c]), np.array([dy2_c]), np.zeros(1),
+                  np.zeros(1, dtype=np.int64))
+    last: dict[float, float] = {}
+    depth = 0
+    for i, (d, dtheta) in enumerate(keyframes):
+        nxt = prune(expand(p, layer, d, dtheta, first=i == 0), beam)
+        if not len(nxt):
+            break
+        layer, depth = nxt, i + 1
+        last = {}
+        for r, c in zip(layer.root.tolist(), layer.cost.tolist(), strict=True):
+            v = float(vs[r])
+            last[v] = min(c, last.get(v, np.inf))
+    return HorizonPlan(len(keyframes), depth, last)
+
+
+def intersect(plans: Sequence[HorizonPlan]) -> HorizonPlan | None:
+    """Plans of alternative futures (e.g. each request the navigation planner may make at the
+    next crossing): the first-step velocities every complete one admits, costs summed; None
+    when some future has no complete plan or no velocity serves them all."""
+    if not plans or not all(pl.complete for pl in plans):
+        return None
+    common = set(plans[0].first)
+    for pl in plans[1:]:
+        common &= set(pl.first)
+    if not common:
+        return None
+    return HorizonPlan(max(pl.requested for pl in plans), max(pl.depth for pl in plans),
+                       {v: sum(pl.first[v] for pl in plans) for v in sorted(common)})
