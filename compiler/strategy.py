@@ -62,6 +62,19 @@ def enumerate_assignments(sym: SymbolicGame, f: Function, over: list[int]) -> li
     return out
 
 
+@dataclass(frozen=True)
+class _Input:
+    """One input valuation, as extraction meets it at many nodes."""
+
+    key: tuple[bool, ...]
+    """The env′ bits, most significant first: the successor's env bits in that order."""
+    cube: Function
+    label: tuple[Value, ...]
+    """The edge label: the input's values in the order of the inputs."""
+    order: tuple[tuple[int, object], ...]
+    """The label's sort key (edges are sorted by label)."""
+
+
 class Extractor:
     def __init__(self, solution: Solution) -> None:
         if not solution.realizable:
@@ -78,8 +91,15 @@ class Extractor:
         z_next = sym.prime(solution.winning)
         self.reach = [g & z_next for g in sym.sys_live]
         self.entries: list[list[tuple[Function, Function]]] = [[] for _ in sym.sys_live]
+        entry_bound: list[list[frozenset[int]]] = [[] for _ in sym.sys_live]
+        """Per entry, current bits its target may mention: (Gj ∧ Z′) ∨ Y′ ∨ (¬Ji ∧ X′) mentions
+        no current bit outside Gj and Ji (checked below before it is relied on)."""
         for e in solution.entries:
             self.entries[e.goal].append((e.states, e.target))
+            bound = self.mgr.support(sym.sys_live[e.goal])
+            if e.assumption >= 0:
+                bound |= self.mgr.support(sym.env_live[e.assumption])
+            entry_bound[e.goal].append(bound)
         self.covers: list[list[Function]] = []
         """Per goal, the union of the states of its first 1, 2, … entries."""
         for goal_entries in self.entries:
@@ -95,32 +115,83 @@ class Extractor:
         """Each current and input variable's negative and positive literal."""
         self.env_next_literals = [(*self.literals[b], self.mgr.varset([b]))
                                   for b in self.env_next_bits]
+        self.sys_cur_varset = self.mgr.varset(self.sys_cur_bits)
+        self.env_cur_varset = self.mgr.varset(self.env_cur_bits)
+        self._first: dict[tuple[object, tuple[bool, ...]], Function] = {}
+        """Cofactors by the system's current bits, per function key and their values."""
+        self._first_bits: dict[object, list[int]] = {}
+        """Per function key, the system bits its first cofactor is keyed by, when they are
+        fewer than all (the bits the function mentions: transition clusters, goals)."""
+        self._second_bits: dict[object, list[int]] = {}
+        """Per function key, the environment bits its second cofactor is keyed by."""
+        self._second: dict[tuple[object, tuple[bool, ...], tuple[bool, ...]], Function] = {}
+        """Cofactors by the whole state, for the keys whose functions mention few bits."""
+        keyed = [(("env", k), p) for k, p in enumerate(sym.env_trans.parts)]
+        keyed += [(("sys", k), p) for k, p in enumerate(sym.sys_trans.parts)]
+        keyed += [(("reach", j), r) for j, r in enumerate(self.reach)]
+        for key, f in keyed:
+            self._key_by(key, self.mgr.support(f), second=True)
+        cur_all = frozenset(self.cur_varset.vars)
+        for j, goal_entries in enumerate(self.entries):
+            for k, (_, target) in enumerate(goal_entries):
+                bound = entry_bound[j][k] & cur_all
+                others = self.mgr.varset(sorted(cur_all - bound))
+                if self.mgr.exists(target, others) == self.mgr.forall(target, others):
+                    self._key_by(("entry", j, k), bound, second=True)
+        self._input_memo: dict[Function, list[_Input]] = {}
+        self._suffixes: dict[tuple[Function, int], list[tuple[bool, ...]]] = {}
+        """The input walk's memo: the satisfying suffixes of a cofactor from bit k on."""
+        self._pick_memo: dict[Function, tuple[bool, ...]] = {}
+        self._input_records: dict[tuple[bool, ...], _Input] = {}
 
-    def _inputs(self, allowed: Function) -> list[dict[int, bool]]:
+    def _key_by(self, key: object, support: frozenset[int], second: bool) -> None:
+        """Key the cofactors of function ``key``, which mentions no current bit outside
+        ``support``, by the bits it does mention (and, with ``second``, cache its cofactor by
+        the whole state too)."""
+        self._first_bits[key] = [b for b in self.sys_cur_bits if b in support]
+        if second:
+            self._second_bits[key] = [b for b in self.env_cur_bits if b in support]
+
+    def _inputs(self, allowed: Function) -> list[_Input]:
         """``enumerate_assignments(allowed, env′ bits)`` by one depth-first walk in the same
-        least-first order: each bit cofactored once per prefix instead of once per pick."""
-        false, true = self.mgr.false, self.mgr.true
-        and_exists = self.mgr.and_exists
-        literals = self.env_next_literals
+        least-first order: each bit cofactored once per prefix instead of once per pick.
+        Memoised by the function, and the walk by (cofactor, bit): nodes whose states allow the
+        same inputs, or the same inputs after a common prefix, share the work."""
+        found = self._input_memo.get(allowed)
+        if found is None:
+            found = [self._input(values) for values in self._walk(allowed, 0)]
+            self._input_memo[allowed] = found
+        return found
+
+    def _input(self, key: tuple[bool, ...]) -> _Input:
+        """The record of one input (env′ bits, most significant first), made once."""
+        found = self._input_records.get(key)
+        if found is None:
+            inp = dict(zip(self.env_next_bits, key, strict=True))
+            label = tuple(self.sym.decode(inp, self.env_names, primed=True).values())
+            found = _Input(key, self._cube(inp), label, _sort_key(label))
+            self._input_records[key] = found
+        return found
+
+    def _walk(self, f: Function, k: int) -> list[tuple[bool, ...]]:
+        """The assignments to env′ bits k, k+1, … satisfying ``f``, least first."""
         bits = self.env_next_bits
-        out: list[dict[int, bool]] = []
-        values: list[bool] = []
-
-        def walk(f: Function, k: int) -> None:
-            if k == len(bits):
-                if f != true:
-                    raise ValueError("the allowed inputs depend on more than the inputs")
-                out.append(dict(zip(bits, values, strict=True)))
-                return
-            low_lit, high_lit, var = literals[k]
-            for value, lit in ((False, low_lit), (True, high_lit)):
-                g = and_exists(f, lit, var)
-                if g != false:
-                    values.append(value)
-                    walk(g, k + 1)
-                    values.pop()
-
-        walk(allowed, 0)
+        if k == len(bits):
+            if f != self.mgr.true:
+                raise ValueError("the allowed inputs depend on more than the inputs")
+            return [()]
+        memo_key = (f, k)
+        found = self._suffixes.get(memo_key)
+        if found is not None:
+            return found
+        false, and_exists = self.mgr.false, self.mgr.and_exists
+        low_lit, high_lit, var = self.env_next_literals[k]
+        out: list[tuple[bool, ...]] = []
+        for value, lit in ((False, low_lit), (True, high_lit)):
+            g = and_exists(f, lit, var)
+            if g != false:
+                out += [(value, *rest) for rest in self._walk(g, k + 1)]
+        self._suffixes[memo_key] = out
         return out
 
     def _cube(self, assignment: dict[int, bool]) -> Function:
@@ -130,16 +201,45 @@ class Extractor:
             cube = cube & self.literals[b][val]
         return cube
 
-    def _entry(self, goal: int, state: Function) -> int:
-        """The first strategy entry of ``goal`` whose states include the cube ``state`` (the
-        least i whose prefix union meets it: binary search, the prefixes only grow)."""
+    def _at(self, key: object, f: Function, state: dict[int, bool],
+            chi_env: Function) -> Function:
+        """The cofactor of ``f`` by the node's current state, in two steps: by the system's
+        current bits (cached per ``key`` and the values of the bits ``f`` mentions, which few
+        distinct robot states share), then by the environment's (the node's cube
+        ``chi_env``; cached too for the functions that mention few environment bits).  Equal
+        to the cofactor by the whole state's cube at once."""
+        bits = self._first_bits.get(key, self.sys_cur_bits)
+        values = tuple(state[b] for b in bits)
+        env_bits = self._second_bits.get(key)
+        if env_bits is not None:
+            env_values = tuple(state[b] for b in env_bits)
+            whole = self._second.get((key, values, env_values))
+            if whole is not None:
+                return whole
+        g = self._first.get((key, values))
+        if g is None:
+            g = self.mgr.and_exists(f, self._cube({b: state[b] for b in bits}),
+                                    self.sys_cur_varset)
+            self._first[(key, values)] = g
+        out = self.mgr.and_exists(g, chi_env, self.env_cur_varset)
+        if env_bits is not None:
+            self._second[(key, values, env_values)] = out
+        return out
+
+    def _entry(self, goal: int, state: dict[int, bool], chi_env: Function) -> int:
+        """The first strategy entry of ``goal`` whose states include the node's state (the
+        least i whose prefix union holds there: binary search, the prefixes only grow)."""
         covers, false = self.covers[goal], self.mgr.false
-        if not covers or covers[-1] & state == false:
+
+        def holds(i: int) -> bool:
+            return bool(self._at(("cover", goal, i), covers[i], state, chi_env) != false)
+
+        if not covers or not holds(len(covers) - 1):
             raise _no_answer()
         lo, hi = 0, len(covers) - 1
         while lo < hi:
             mid = (lo + hi) // 2
-            if covers[mid] & state == false:
+            if not holds(mid):
                 lo = mid + 1
             else:
                 hi = mid
@@ -148,41 +248,43 @@ class Extractor:
     def _moves(self, state: dict[int, bool], goal: int) -> tuple[Function, Function, Function]:
         """For one node: the inputs ρe allows (over e′), and the moves its strategy entry
         allows and those that reach Gj ∧ Z′ (over e′ and s′), all cofactored by the state
-        once (by the state's cube at once, not bit by bit), so that one input's answer is a
-        cofactor by the input alone."""
+        (:meth:`_at`), so that one input's answer is a cofactor by the input alone."""
         mgr = self.mgr
-        chi = self._cube(state)
-        cur = self.cur_varset
-
-        def at(f: Function) -> Function:
-            return mgr.and_exists(f, chi, cur)
-
+        chi_env = self._cube({b: state[b] for b in self.env_cur_bits})
         allowed = mgr.true
-        for part in self.sym.env_trans.parts:
-            allowed = allowed & at(part)
+        for k, part in enumerate(self.sym.env_trans.parts):
+            allowed = allowed & self._at(("env", k), part, state, chi_env)
         if allowed == mgr.false:  # no input, so nothing to answer
             return allowed, allowed, allowed
-        move = self.entries[goal][self._entry(goal, chi)][1]
-        options = at(move)
-        for part in self.sym.sys_trans.parts:
-            options = options & at(part)
-        return allowed, options, options & at(self.reach[goal])
+        entry = self._entry(goal, state, chi_env)
+        options = self._at(("entry", goal, entry), self.entries[goal][entry][1], state, chi_env)
+        for k, part in enumerate(self.sym.sys_trans.parts):
+            options = options & self._at(("sys", k), part, state, chi_env)
+        return allowed, options, options & self._at(("reach", goal), self.reach[goal], state,
+                                                    chi_env)
 
-    def _answer(self, options: Function, towards: Function, goal: int, inp: dict[int, bool]
-                ) -> tuple[dict[int, bool], int]:
+    def _pick(self, f: Function) -> tuple[bool, ...]:
+        """``pick(f, s′ bits)`` as values in that order, memoised by the function (answers
+        repeat across nodes)."""
+        choice = self._pick_memo.get(f)
+        if choice is None:
+            picked = self.mgr.pick(f, self.sys_next_bits)
+            assert picked is not None
+            choice = self._pick_memo[f] = tuple(picked[b] for b in self.sys_next_bits)
+        return choice
+
+    def _answer(self, options: Function, towards: Function, goal: int, inp: _Input
+                ) -> tuple[tuple[bool, ...], int]:
+        """The system's answer to ``inp`` (values of the s′ bits) and the next memory."""
         mgr = self.mgr
-        chi = self._cube(inp)
-        here = mgr.and_exists(options, chi, self.env_next_varset)
+        # towards ⊆ options, so a preferred move settles the answer without ``here``
+        preferred = mgr.and_exists(towards, inp.cube, self.env_next_varset)
+        if preferred != mgr.false:
+            return self._pick(preferred), (goal + 1) % len(self.entries)
+        here = mgr.and_exists(options, inp.cube, self.env_next_varset)
         if here == mgr.false:
             raise _no_answer()
-        preferred = mgr.and_exists(towards, chi, self.env_next_varset)
-        if preferred != mgr.false:
-            choice = mgr.pick(preferred, self.sys_next_bits)
-            assert choice is not None
-            return choice, (goal + 1) % len(self.entries)
-        choice = mgr.pick(here, self.sys_next_bits)
-        assert choice is not None
-        return choice, goal
+        return self._pick(here), goal
 
     def initial_states(self) -> list[dict[int, bool]]:
         sym, mgr = self.sym, self.mgr
@@ -205,22 +307,21 @@ class Extractor:
         t0 = time.perf_counter()
         sym = self.sym
         cur_bits = self.env_cur_bits + self.sys_cur_bits
-        to_cur = {n: c for vb in sym.bits.values() for c, n in zip(vb.cur, vb.nxt, strict=True)}
+        # a successor's current bits are the input's and the answer's next bits, in this order
         index: dict[tuple[tuple[bool, ...], int], int] = {}
-        states: list[dict[int, bool]] = []
+        states: list[tuple[bool, ...]] = []
         goals: list[int] = []
-        edges: list[list[tuple[tuple[Value, ...], int]]] = []
+        edges: list[list[tuple[_Input, int]]] = []
         queue: deque[int] = deque()
-        labels: dict[tuple[bool, ...], tuple[Value, ...]] = {}
 
-        def node(state: dict[int, bool], goal: int) -> int:
-            key = (tuple(state[b] for b in cur_bits), goal)
+        def node(bits: tuple[bool, ...], goal: int) -> int:
+            key = (bits, goal)
             found = index.get(key)
             if found is not None:
                 return found
             n = len(states)
             index[key] = n
-            states.append(state)
+            states.append(bits)
             goals.append(goal)
             edges.append([])
             queue.append(n)
@@ -231,34 +332,32 @@ class Extractor:
                 ))
             return n
 
-        initial = [node(s, 0) for s in self.initial_states()]
+        initial = [node(tuple(s[b] for b in cur_bits), 0) for s in self.initial_states()]
         done = 0
         while queue:
             n = queue.popleft()
-            state, goal = states[n], goals[n]
-            allowed, options, towards = self._moves(state, goal)
+            goal = goals[n]
+            allowed, options, towards = self._moves(dict(zip(cur_bits, states[n],
+                                                             strict=True)), goal)
+            out = edges[n]
             for inp in self._inputs(allowed):
                 answer, new_goal = self._answer(options, towards, goal, inp)
-                succ = {to_cur[b]: v for b, v in {**inp, **answer}.items()}
-                inp_key = tuple(inp[b] for b in self.env_next_bits)
-                label = labels.get(inp_key)
-                if label is None:
-                    label = tuple(sym.decode(inp, self.env_names, primed=True).values())
-                    labels[inp_key] = label
-                edges[n].append((label, node(succ, new_goal)))
+                out.append((inp, node(inp.key + answer, new_goal)))
             done += 1
             if progress and done % 2000 == 0:
                 progress(f"strategy extraction: {done} nodes expanded, {len(queue)} queued")
+        names = [v.name for v in sym.game.variables]
         machine = Machine(
             variables=sym.game.variables,
             inputs=tuple(self.env_names),
             outputs=tuple(self.sys_names),
             values=tuple(
-                tuple(sym.decode(s, [v.name for v in sym.game.variables]).values())
+                tuple(sym.decode(dict(zip(cur_bits, s, strict=True)), names).values())
                 for s in states
             ),
             goal=tuple(goals),
-            edges=tuple(tuple(sorted(e, key=lambda x: _sort_key(x[0]))) for e in edges),
+            edges=tuple(tuple((inp.label, succ) for inp, succ in
+                              sorted(e, key=lambda x: x[0].order)) for e in edges),
             initial=tuple(initial),
         )
         stats = ExtractStats(machine.num_nodes, machine.num_edges, time.perf_counter() - t0)

@@ -119,13 +119,26 @@ class _Certifier:
         self.src = np.asarray(src, dtype=np.int64)
         self.dst = np.asarray(dst, dtype=np.int64)
         in_pos = [k for k, v in enumerate(m.variables) if v.owner == "env"]
+        # labels are numbered per label object (extraction shares one tuple among the edges
+        # with the same input), so each object's values are checked and numbered once
+        distinct: dict[int, int] = {}
+        objects: list[tuple[object, ...]] = []
+        for out in m.edges:
+            for lbl, _ in out:
+                if id(lbl) not in distinct:
+                    distinct[id(lbl)] = len(objects)
+                    objects.append(lbl)
+        which = np.fromiter((distinct[id(lbl)] for out in m.edges for lbl, _ in out),
+                            dtype=np.int64, count=len(src))
         for j, p in enumerate(in_pos):
             var = m.variables[p]
             try:
-                labels = np.fromiter((self.table.number(var, lbl[j]) for out in m.edges
-                                      for lbl, _ in out), dtype=np.int64, count=len(src))
-            except EvaluationError as err:
+                number = self.table.number_of(var)
+                per_object = np.fromiter((number(lbl[j]) for lbl in objects),  # type: ignore[arg-type]
+                                         dtype=np.int64, count=len(objects))
+            except (EvaluationError, IndexError) as err:
                 raise self.fail(f"has an edge label outside its domain: {err}") from None
+            labels = per_object[which]
             bad = np.flatnonzero(labels != self.cols[var.name][self.dst])
             if bad.size:
                 e = int(bad[0])
@@ -197,16 +210,33 @@ class _Certifier:
         nxt_bits = [b for n in env for b in enc.bits[(n, True)]]
         cur_vars = [(p, v.name) for p, v in enumerate(self.m.variables)
                     if support & set(enc.bits[(v.name, False)])]
+        # ρe restricted in two steps: by the system's variables (few distinct robot states,
+        # cached), then by the environment's
+        sys_vars = [(p, name) for p, name in cur_vars if self.m.variables[p].owner == "sys"]
+        env_vars = [(p, name) for p, name in cur_vars if self.m.variables[p].owner != "sys"]
+        by_sys: dict[tuple[object, ...], object] = {}
         cache: dict[tuple[object, ...], int] = {}
+        counts: dict[object, int] = {}
         for n in self.reach_nodes:
             vals = self.m.values[n]
             key = tuple(vals[p] for p, _ in cur_vars)
             count = cache.get(key)
             if count is None:
-                assignment: dict[int, bool] = {}
-                for p, name in cur_vars:
+                sys_key = tuple(vals[p] for p, _ in sys_vars)
+                part = by_sys.get(sys_key)
+                if part is None:
+                    assignment: dict[int, bool] = {}
+                    for p, name in sys_vars:
+                        assignment.update(enc.assignment(name, False, enc.code_of(name, vals[p])))
+                    part = by_sys[sys_key] = mgr.restrict(rho_e, assignment)
+                assignment = {}
+                for p, name in env_vars:
                     assignment.update(enc.assignment(name, False, enc.code_of(name, vals[p])))
-                count = cache[key] = mgr.sat_count(mgr.restrict(rho_e, assignment), nxt_bits)
+                allowed = mgr.restrict(part, assignment)
+                count = counts.get(allowed)
+                if count is None:
+                    count = counts[allowed] = mgr.sat_count(allowed, nxt_bits)
+                cache[key] = count
             if count != len(self.m.edges[n]):
                 assignment = {}
                 for p, name in cur_vars:

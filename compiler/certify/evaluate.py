@@ -9,7 +9,7 @@ and of next values (all the same length) and returns a bool array (formulas) or 
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -58,6 +58,7 @@ class SymbolTable:
                          and isinstance(n.value, str))
         self.ids = {s: k for k, s in enumerate(sorted(names))}
         self.by_name = {v.name: v for v in variables}
+        self._numbers: dict[str, Callable[[Value], int]] = {}
 
     def number(self, var: Variable, value: Value) -> int:
         """The evaluator's integer for ``value`` of ``var`` (checked against the domain)."""
@@ -76,9 +77,26 @@ class SymbolTable:
         """Per variable, the array of its numbers over ``rows`` (valuations in variable order)."""
         out: dict[str, npt.NDArray[np.int64]] = {}
         for k, v in enumerate(variables):
-            out[v.name] = np.fromiter((self.number(v, r[k]) for r in rows), dtype=np.int64,
+            out[v.name] = np.fromiter((self.number_of(v)(r[k]) for r in rows), dtype=np.int64,
                                       count=len(rows))
         return out
+
+    def number_of(self, var: Variable) -> Callable[[Value], int]:
+        """:meth:`number` for ``var``, remembering each value's answer (keyed by its type too,
+        so that ``True`` and ``1`` stay apart)."""
+        found = self._numbers.get(var.name)
+        if found is None:
+            known: dict[tuple[type, Value], int] = {}
+
+            def number(value: Value) -> int:
+                key = (type(value), value)
+                n = known.get(key)
+                if n is None:
+                    n = known[key] = self.number(var, value)
+                return n
+
+            found = self._numbers[var.name] = number
+        return found
 
 
 def _is_bool(e: Expr, table: SymbolTable) -> bool:
@@ -102,71 +120,113 @@ def _i(x: Array | np.generic) -> Array:
     return np.asarray(x).astype(np.int64, copy=False)
 
 
+class _Rows:
+    """Some of the valuations: all of them (``index`` is ``None``) or those at ``index``, with
+    each variable's column fetched once per subset."""
+
+    def __init__(self, cur: Columns, nxt: Columns, length: int,
+                 index: npt.NDArray[np.intp] | None = None) -> None:
+        self.cur, self.nxt, self.index = cur, nxt, index
+        self.length = length if index is None else len(index)
+        self.columns: dict[tuple[str, bool], Array] = {}
+        self.memo: dict[int, Array] = {}
+
+    def column(self, name: str, primed: bool) -> Array:
+        key = (name, primed)
+        col = self.columns.get(key)
+        if col is None:
+            cols = self.nxt if primed else self.cur
+            if name not in cols:
+                raise EvaluationError(f"'{name}{chr(39) if primed else ''}' has no value here")
+            col = cols[name] if self.index is None else cols[name][self.index]
+            self.columns[key] = col
+        return col
+
+    def sub(self, local: npt.NDArray[np.intp]) -> _Rows:
+        """The rows at positions ``local`` of this subset."""
+        index = local if self.index is None else self.index[local]
+        return _Rows(self.cur, self.nxt, 0, index)
+
+
 def evaluate(e: Expr, table: SymbolTable, cur: Columns, nxt: Columns, length: int) -> Array:
     """``e`` over ``length`` valuations; booleans come back as bool arrays.
 
-    Constants stay scalars and broadcast; ``∧``, ``∨`` and ``→`` stop early once the result is
-    decided for every row (case-by-case specifications are mostly guards that never fire)."""
-    memo: dict[int, Array] = {}
+    Constants stay scalars and broadcast.  ``∧``, ``∨``, ``→`` and if-then-else evaluate
+    their later operands only on the rows the earlier ones leave undecided (case-by-case
+    specifications are mostly guards that hold on few rows), so a guarded formula costs the
+    guard on every row and its body on the rows where the guard holds."""
 
-    def go(node: Expr) -> Array:
+    def go(node: Expr, rows: _Rows) -> Array:
         key = id(node)
-        hit = memo.get(key)
+        hit = rows.memo.get(key)
         if hit is not None:
             return hit
-        result = _eval(node)
-        memo[key] = result
+        result = _eval(node, rows)
+        rows.memo[key] = result
         return result
 
-    def _eval(node: Expr) -> Array:
+    def undecided(acc: Array, rows: _Rows, node: Expr, stop: bool) -> Array:
+        """``acc`` (a bool array over ``rows``) combined with ``node`` on the rows where it is
+        not yet ``stop``: the rows where it is ``stop`` keep it."""
+        open_rows = np.flatnonzero(acc != stop)
+        if open_rows.size == 0:
+            return acc
+        if open_rows.size == rows.length:
+            val = _b(go(node, rows))
+            return (acc & val) if not stop else (acc | val)
+        val = _b(go(node, rows.sub(open_rows)))
+        out = acc.copy()
+        out[open_rows] = val
+        return out
+
+    def _eval(node: Expr, rows: _Rows) -> Array:
         match node:
             case Const(value):
                 if isinstance(value, str):
                     return np.asarray(table.ids[value], dtype=np.int64)
                 return np.asarray(value, dtype=np.bool_ if isinstance(value, bool) else np.int64)
             case Var(name, primed):
-                cols = nxt if primed else cur
-                if name not in cols:
-                    raise EvaluationError(f"'{name}{chr(39) if primed else ''}' has no value here")
-                col = cols[name]
+                col = rows.column(name, primed)
                 if isinstance(table.by_name[name].domain, BoolDomain):
                     return col.astype(np.bool_)
                 return col
             case Not(a):
-                return ~_b(go(a))
-            case And(args):
-                acc: Array = np.asarray(True)
-                for a in args:
-                    acc = acc & _b(go(a))
-                    if not acc.any():
-                        break
-                return acc
-            case Or(args):
-                acc = np.asarray(False)
-                for a in args:
-                    acc = acc | _b(go(a))
-                    if acc.all():
-                        break
+                return ~_b(go(a, rows))
+            case And(args) | Or(args):
+                stop = isinstance(node, Or)  # the value that decides a row
+                if not args:
+                    return np.asarray(not stop)
+                acc = np.broadcast_to(_b(go(args[0], rows)), (rows.length,))
+                for a in args[1:]:
+                    acc = undecided(acc, rows, a, stop)
                 return acc
             case Implies(a, b):
-                guard = _b(go(a))
-                if not guard.any():
-                    return np.asarray(True)
-                return ~guard | _b(go(b))
+                guard = np.broadcast_to(_b(go(a, rows)), (rows.length,))
+                return undecided(~guard, rows, b, True)
             case Iff(a, b):
-                return np.equal(_b(go(a)), _b(go(b)))
+                return np.equal(_b(go(a, rows)), _b(go(b, rows)))
             case Xor(a, b):
-                return np.not_equal(_b(go(a)), _b(go(b)))
+                return np.not_equal(_b(go(a, rows)), _b(go(b, rows)))
             case Ite(c, a, b):
-                return np.where(_b(go(c)), go(a), go(b))
+                cond = np.broadcast_to(_b(go(c, rows)), (rows.length,))
+                then_rows, else_rows = np.flatnonzero(cond), np.flatnonzero(~cond)
+                if else_rows.size == 0:
+                    return go(a, rows)
+                if then_rows.size == 0:
+                    return go(b, rows)
+                x, y = go(a, rows.sub(then_rows)), go(b, rows.sub(else_rows))
+                out = np.empty(rows.length, dtype=np.result_type(x, y))
+                out[then_rows] = x
+                out[else_rows] = y
+                return out
             case Add(a, b):
-                return _i(go(a)) + _i(go(b))
+                return _i(go(a, rows)) + _i(go(b, rows))
             case Sub(a, b):
-                return _i(go(a)) - _i(go(b))
+                return _i(go(a, rows)) - _i(go(b, rows))
             case Compare(op, a, b):
                 if _is_bool(a, table) != _is_bool(b, table):
                     raise EvaluationError(f"comparison of a formula with a term: {node!r}")
-                x64, y64 = _i(go(a)), _i(go(b))
+                x64, y64 = _i(go(a, rows)), _i(go(b, rows))
                 if op == "=":
                     return np.equal(x64, y64)
                 if op == "!=":
@@ -181,5 +241,5 @@ def evaluate(e: Expr, table: SymbolTable, cur: Columns, nxt: Columns, length: in
                     return x64 >= y64
         raise EvaluationError(f"not an expression: {node!r}")
 
-    out = go(e)
+    out = go(e, _Rows(cur, nxt, length))
     return np.broadcast_to(out, (length,)) if out.shape != (length,) else out
