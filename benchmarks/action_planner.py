@@ -17,11 +17,18 @@ from __future__ import annotations
 import statistics
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 MISSION = ROOT / "examples" / "ch3_pick_and_place.stride"
 THESIS_NAV, THESIS_ACT, SLUGS_ACT, SLUGS_CPU = 20_545, 21_447, 14_379, 460.0
+FIGURE = ROOT / "benchmarks" / "reports" / "action_planner_synthesis.png"
+ENCODING_NOTE = """Before the encoding change of issue #8 (crossings as the environment's wrap
+flags, the step height decided with the action: `compiler/abstractions/action/{motion,
+heights}.py`), the same two games took, measured alone on this machine: flat 142–205 s
+(solve 117 s; 13,032 nodes), stairs 951 s (solve 891 s, extract 24 s, certify 5.9 s, emit
+1.6 s; 19,992 nodes)."""
 
 
 def _flat_variant(text: str) -> str:
@@ -31,17 +38,70 @@ def _flat_variant(text: str) -> str:
             .replace("....suuuuu", "....uuuuuu"))
 
 
-def _compile_action(path: Path) -> tuple[float, int, dict[str, float]]:
-    from stride.compiler.abstractions.action import lower_action_mission
+@dataclass
+class Synthesis:
+    """One action-planner compile: wall and CPU seconds, the phases, the machine."""
+
+    wall: float
+    cpu: float
+    nodes: int
+    edges: int
+    timings: dict[str, float]
+    certified: bool
+
+
+def _compile_action(path: Path) -> Synthesis:
+    from stride.compiler.abstractions.action import ORDERING, lower_action_mission
     from stride.compiler.emit import Provenance
     from stride.compiler.emit.build import compile_game
     from stride.dsl.check import parse_mission
 
     m = parse_mission(path.read_text(), str(path))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     game, _ = lower_action_mission(m)
-    comp = compile_game(game, f"{m.name}_action", Provenance(source=path.name))
-    return time.perf_counter() - t0, comp.machine.num_nodes, comp.timings
+    lowered = time.perf_counter() - t0
+    comp = compile_game(game, f"{m.name}_action", Provenance(source=path.name),
+                        ordering=ORDERING)
+    timings = {"lower": lowered, **comp.timings}
+    return Synthesis(time.perf_counter() - t0, time.process_time() - c0, comp.machine.num_nodes,
+                     comp.machine.num_edges, timings, comp.report.ok)
+
+
+def _median_run(runs: list[Synthesis]) -> Synthesis:
+    """The run of median wall time (its phases are reported), with the median CPU time."""
+    ordered = sorted(runs, key=lambda r: r.wall)
+    mid = ordered[len(ordered) // 2]
+    return Synthesis(mid.wall, statistics.median(r.cpu for r in runs), mid.nodes, mid.edges,
+                     mid.timings, all(r.certified for r in runs))
+
+
+PHASES = ("lower", "encode", "solve", "extract", "certify", "emit")
+
+
+def _figure(rows: list[tuple[str, Synthesis]], out: Path) -> None:
+    """Stacked bars: the phases of each game's synthesis (wall seconds)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 2.2 + 0.5 * len(rows)))
+    for i, (_, r) in enumerate(rows):
+        left = 0.0
+        for k, phase in enumerate(PHASES):
+            w = r.timings.get(phase, 0.0)
+            ax.barh(i, w, left=left, color=f"C{k}", label=phase if i == 0 else None)
+            left += w
+        ax.text(left + 0.2, i, f"{r.wall:.1f} s, {r.nodes:,} nodes", va="center", fontsize=8)
+    ax.axvline(20.0, color="k", ls="--", lw=1)
+    ax.text(20.2, len(rows) - 0.6, "target 20 s", fontsize=8)
+    ax.set_yticks(range(len(rows)), [label for label, _ in rows], fontsize=8)
+    ax.set_xlabel("wall seconds (median run)")
+    ax.set_title("Action planner: lower → encode → solve → extract → certify → emit", fontsize=9)
+    ax.legend(fontsize=7, ncol=6, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
 
 
 def _authors_spec(quick: bool) -> tuple[float, int] | None:
@@ -61,30 +121,21 @@ def main(quick: bool = False) -> str:
 
     lines = ["# Action planner and hierarchy", ""]
     repeats = 1 if quick else 3
-    world_repeats = 1  # the stairs world's game takes minutes: one measurement
     with tempfile.TemporaryDirectory() as tmp:
         flat = Path(tmp) / "ch3_flat.stride"
         flat.write_text(_flat_variant(MISSION.read_text()))
-        rows: list[tuple[str, float, int, dict[str, float]]] = []
-        if quick:  # one compile of the flat game: the planners' own timing is the measurement
-            t0 = time.perf_counter()
-            p = planners(flat, Path(tmp) / "controllers")
-            compile_both = time.perf_counter() - t0
-            rows.append(("26 × 26, flat (no terrain variables)", p.seconds["action"],
-                         p.nodes["action"], {}))
-        else:
-            for label, path in (("26 × 26, flat (no terrain variables)", flat),
-                                ("26 × 26, chapter 3 world (stairs terrain)", MISSION)):
-                times: list[float] = []
-                nodes, timings = 0, {}
-                for _ in range(repeats if path is flat else world_repeats):
-                    sec, nodes, timings = _compile_action(path)
-                    times.append(sec)
-                rows.append((label, statistics.median(times), nodes, timings))
-            t0 = time.perf_counter()
-            # shared with `stride simulate`: reused while the mission is unchanged
-            p = planners(MISSION, ROOT / "out" / MISSION.stem / "controllers")
-            compile_both = time.perf_counter() - t0
+        games = [("26 × 26, flat (no terrain variables)", flat)]
+        if not quick:
+            games.append(("26 × 26, chapter 3 world (stairs terrain)", MISSION))
+        rows: list[tuple[str, Synthesis]] = []
+        for label, path in games:
+            rows.append((label, _median_run([_compile_action(path) for _ in range(repeats)])))
+        t0 = time.perf_counter()
+        # shared with `stride simulate`: reused while the mission is unchanged
+        world = flat if quick else MISSION
+        p = planners(world, (Path(tmp) if quick else ROOT / "out" / MISSION.stem) /
+                     "controllers")
+        compile_both = time.perf_counter() - t0
         runs = []
         for seed in range(3):
             t0 = time.perf_counter()
@@ -93,27 +144,33 @@ def main(quick: bool = False) -> str:
             runs.append((seed, log, wall))
     authors = _authors_spec(quick)
     rate = statistics.median(lg.steps / w for _, lg, w in runs)
-    best = min(r[1] for r in rows)
+    worst = max(r.wall for _, r in rows)
+    _figure(rows, FIGURE)
     lines += ["## Targets", "",
-              f"- action planner synthesis + certification + emission: {best:.1f} s "
-              f"(target < 20 s: {'met' if best < 20 else 'NOT met'}; SLUGS {SLUGS_CPU:.0f} s CPU "
-              "on the authors' spec)",
+              "- action planner synthesis + certification + emission: "
+              + ", ".join(f"{r.wall:.1f} s ({label.split(',')[1].split('(')[0].strip()})"
+                          for label, r in rows)
+              + f" (target < 20 s: {'met' if worst < 20 else 'NOT met'}; SLUGS {SLUGS_CPU:.0f} s "
+              "CPU on the authors' spec)",
               f"- simulated walking: {rate:.0f} steps per wall second (target ≥ 100: "
               f"{'met' if rate >= 100 else 'NOT met'})", ""]
-    lines += [f"## Action planner synthesis (median of {repeats} for the flat game, "
-              f"{world_repeats} for the stairs world; one process, this machine)", "",
-              "| game | solve+extract+certify+emit | nodes | encode | solve | extract | certify "
-              "| emit |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for label, sec, nodes, tm in rows:
-        lines.append(f"| {label} | {sec:.1f} s | {nodes:,} | " + " | ".join(
-            f"{tm[k]:.1f} s" if k in tm else "–" for k in ("encode", "solve", "extract",
-                                                          "certify", "emit")) + " |")
+    lines += [f"## Action planner synthesis (median of {repeats}, one process, this machine; "
+              "wall seconds per phase of the median run)", "",
+              "| game | total (wall) | CPU | nodes | edges | certified | " +
+              " | ".join(PHASES) + " |", "| --- " * (6 + len(PHASES)) + "|"]
+    for label, r in rows:
+        lines.append(f"| {label} | {r.wall:.1f} s | {r.cpu:.1f} s | {r.nodes:,} | {r.edges:,} | "
+                     f"{'yes' if r.certified else 'NO'} | " + " | ".join(
+                         f"{r.timings[k]:.1f} s" if k in r.timings else "–" for k in PHASES)
+                     + " |")
+    lines += ["", f"![phases]({FIGURE.name})", "", ENCODING_NOTE]
     lines += ["", "## Automaton sizes", "",
               "| planner | stride | thesis | SLUGS on the authors' spec |",
               "| --- | --- | --- | --- |",
               f"| navigation ({'flat variant of ' if quick else ''}{p.mission.name}) | "
               f"{p.nodes['navigation']:,} | {THESIS_NAV:,} | – |",
-              f"| action | {p.nodes['action']:,} | {THESIS_ACT:,} | {SLUGS_ACT:,} |", "",
+              f"| action ({'flat variant' if quick else 'stairs world'}) | {p.nodes['action']:,} "
+              f"| {THESIS_ACT:,} | {SLUGS_ACT:,} |", "",
               (f"stride on the authors' own fine-grid spec: {authors[1]:,} nodes, solved, "
                f"extracted, certified and emitted in {authors[0]:.1f} s (SLUGS: 14,379 nodes, "
                f"{SLUGS_CPU:.0f} s CPU)." if authors else

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from stride.compiler.abstractions import lower
+from stride.compiler.abstractions.action import ORDERING as ACTION_ORDERING
 from stride.compiler.abstractions.action import ActionSpec, lower_action_mission
 from stride.compiler.certify import CertificationError, certify
 from stride.compiler.emit import Provenance, write
@@ -168,6 +169,7 @@ def planners(path: str | Path, directory: str | Path, backend: str = "python",
                 progress(f"synthesising the {role} planner ({name}) …")
             t0 = time.perf_counter()
             comp = compile_game(game, name, Provenance(source=str(path), source_sha256=digest),
+                                ordering=ACTION_ORDERING if role == "action" else "auto",
                                 progress=progress)
             seconds[role] = time.perf_counter() - t0
             write(comp.files, out / name)

@@ -20,13 +20,19 @@ import math
 
 from stride.compiler import ir
 from stride.compiler.abstractions.action.geometry import CARDINAL, FineGrid
-from stride.compiler.abstractions.action.lower import ActionSpec, heading_steps, lower_action
+from stride.compiler.abstractions.action.lower import (
+    ORDERING,
+    ActionSpec,
+    heading_steps,
+    lower_action,
+)
 from stride.compiler.abstractions.action.terrain import FLAT, Terrain, terrain_of
 from stride.compiler.abstractions.common import LoweringContext
 from stride.dsl.check import Mission
 from stride.dsl.diagnostics import Diagnostic, DiagnosticBag, StrideError
 
-__all__ = ["ActionSpec", "FineGrid", "Terrain", "action_spec", "lower_action_mission"]
+__all__ = ["ORDERING", "ActionSpec", "FineGrid", "Terrain", "action_spec",
+           "lower_action_mission"]
 
 DEFAULT_FINE = (26, 26)
 """The thesis' fine grid (§3.6.1)."""

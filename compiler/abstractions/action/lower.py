@@ -76,6 +76,10 @@ from stride.dsl.diagnostics import Span
 
 REQUESTS = ("stop", *SIDES)
 STANCE = ("left", "right")
+ORDERING = "declaration"
+"""The BDD variable order to compile the action game with: its declaration order (chosen by
+measurement; the ``auto`` heuristics' sifting and order race cost seconds and found slower
+orders here)."""
 
 
 @dataclass(frozen=True)
@@ -194,25 +198,27 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     height_names = tuple(n for n, _ in spec.heights)
     env: ir.Owner = "env"
     sys: ir.Owner = "sys"
-    # declaration order is the BDD order: the discrete state above the waypoint, so every
-    # set is, per (request, heading, action), a region of the fine grid (measured: with the
-    # waypoint on top the fixpoint's sets grew past 200k nodes); each crossing flag right
-    # above the coordinate whose wrap it records
+    # declaration order is the BDD order (compiled with ORDERING, each bit above its next
+    # copy): the crossing flags and the request on top, the discrete robot state and action
+    # below, the waypoint at the bottom, so every set is, per (request, entry, heading,
+    # action), a region of the fine grid (measured: with the waypoint on top the fixpoint's
+    # sets grew past 200k nodes; this order solves the flat 26 × 26 game in 5–6 CPU s where
+    # the sifted order takes 8.7 s, the stairs game in 14 s where it takes 28 s)
     profiles = tuple(p.name for p in spec.terrain.profiles)
+    ctx.var("wrap_x", ir.EnumDomain(WRAP_X), env, span)
+    ctx.var("wrap_y", ir.EnumDomain(WRAP_Y), env, span)
     ctx.var("req", ir.EnumDomain(REQUESTS), env, span)
     ctx.var("prev", ir.EnumDomain(SIDES), env, span)
     if staired:
         ctx.var("terrain", ir.EnumDomain(profiles), env, span)
-    ctx.var("heading", ir.IntDomain(0, HEADINGS - 1), env, span)
     ctx.var("stance", ir.EnumDomain(STANCE), env, span)
-    ctx.var("step", ir.EnumDomain(step_names), sys, span)
-    ctx.var("turn", ir.EnumDomain(turn_names), sys, span)
     ctx.var("dz", ir.EnumDomain(height_names), sys, span)
+    ctx.var("heading", ir.IntDomain(0, HEADINGS - 1), env, span)
+    ctx.var("turn", ir.EnumDomain(turn_names), sys, span)
+    ctx.var("step", ir.EnumDomain(step_names), sys, span)
     ctx.var("t_nd", ir.EnumDomain(T_ND), env, span)
     ctx.var("lateral", ir.EnumDomain(LATERAL), env, span)
-    ctx.var("wrap_x", ir.EnumDomain(WRAP_X), env, span)
     ctx.var("x", ir.IntDomain(0, fine.cols - 1), env, span)
-    ctx.var("wrap_y", ir.EnumDomain(WRAP_Y), env, span)
     ctx.var("y", ir.IntDomain(0, fine.rows - 1), env, span)
 
     x0, y0, h0 = spec.start
