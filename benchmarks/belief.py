@@ -18,6 +18,8 @@ games, which take minutes here, once).
 from __future__ import annotations
 
 import hashlib
+import multiprocessing as mp
+import resource
 import statistics
 import sys
 import time
@@ -71,20 +73,72 @@ def solve_text(text: str, name: str) -> tuple[Game, CheckResult]:
 
 
 def end_to_end(text: str, name: str) -> dict[str, object]:
-    """parse → lower → solve → extract → minimise → certify → emit C and Python."""
+    """parse → lower → solve → extract → minimise → certify → emit C and Python, with the
+    wall seconds of each phase and this process's CPU seconds (its sifting child's apart)."""
+    cpu0 = resource.getrusage(resource.RUSAGE_SELF)
+    kids0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     game = lower(parse_mission(text, name))
+    lowered = time.perf_counter() - t0
     res = check(game, strategy=True)
     prov = Provenance(source=name, source_sha256=hashlib.sha256(text.encode()).hexdigest())
     compiled = compile_result(res, Path(name).stem, prov)
     seconds = time.perf_counter() - t0
-    return {"seconds": seconds, "timings": compiled.timings,
-            "nodes": compiled.machine.num_nodes, "certified": compiled.report.summary(),
-            "files": sorted(compiled.files)}
+    cpu1 = resource.getrusage(resource.RUSAGE_SELF)
+    kids1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    bdd = res.sym.stats
+    return {"seconds": seconds, "timings": {"parse + lower": lowered, **compiled.timings},
+            "cpu": (cpu1.ru_utime + cpu1.ru_stime) - (cpu0.ru_utime + cpu0.ru_stime),
+            "child_cpu": (kids1.ru_utime + kids1.ru_stime) - (kids0.ru_utime + kids0.ru_stime),
+            "rss_mb": cpu1.ru_maxrss / 1024.0, "realizable": res.realizable,
+            "nodes": compiled.machine.num_nodes, "edges": compiled.machine.num_edges,
+            "certified": compiled.report.summary(), "files": sorted(compiled.files),
+            "rho_e": bdd["env_trans_nodes"], "rho_s": bdd["sys_trans_nodes"],
+            "winning": res.solution.stats.winning_nodes,
+            "bdd_vars": bdd["bdd_vars"]}
+
+
+def isolated(fn: Callable[[], dict[str, object]]) -> dict[str, object]:
+    """``fn()`` in a forked child, so that its peak RSS is its own."""
+    ctx = mp.get_context("fork")
+    receiver, sender = ctx.Pipe(duplex=False)
+
+    def child() -> None:
+        sender.send(fn())
+
+    proc = ctx.Process(target=child)
+    proc.start()
+    sender.close()
+    out: dict[str, object] = receiver.recv()
+    proc.join()
+    return out
 
 
 def _say(message: str) -> None:
     print(f"[belief] {message}", file=sys.stderr, flush=True)
+
+
+PHASES = ("parse + lower", "encode", "solve", "extract", "certify", "emit")
+
+
+def phase_table(runs: dict[str, dict[str, object]]) -> list[str]:
+    """One column per run: wall seconds per phase, totals, CPU, memory, sizes."""
+    names = list(runs)
+    lines = ["| phase | " + " | ".join(names) + " |", "| --- |" + " --- |" * len(names)]
+
+    def row(label: str, cell: Callable[[dict[str, object]], str]) -> None:
+        lines.append(f"| {label} | " + " | ".join(cell(runs[n]) for n in names) + " |")
+
+    for ph in PHASES:
+        row(f"{ph} (s)", lambda r, ph=ph: f"{r['timings'].get(ph, 0.0):.2f}")  # type: ignore[attr-defined]
+    row("**end to end (s, wall)**", lambda r: f"**{float(r['seconds']):.1f}**")  # type: ignore[arg-type]
+    row("CPU s (this process + sifting child)",
+        lambda r: f"{float(r['cpu']):.1f} + {float(r['child_cpu']):.1f}")  # type: ignore[arg-type]
+    row("peak RSS (MB)", lambda r: f"{float(r['rss_mb']):.0f}")  # type: ignore[arg-type]
+    row("BDD variables; ρe / ρs nodes", lambda r: f"{r['bdd_vars']}; {r['rho_e']} / {r['rho_s']}")
+    row("winning region (BDD nodes)", lambda r: f"{r['winning']}")
+    row("controller nodes / edges", lambda r: f"{r['nodes']} / {r['edges']}")
+    return lines
 
 
 def main(quick: bool) -> str:
@@ -107,22 +161,20 @@ def main(quick: bool) -> str:
     rows = [("one obstacle, parse → verdict", t_one, res_one.realizable, repeat),
             ("one obstacle, exported slugsin, import → verdict", t_import,
              res_import.realizable, repeat)]
-    e2e: dict[str, object] | None = None
-    joint_solve = indiv_solve = None
+    runs: dict[str, dict[str, object]] = {}
     if not quick:
-        _say("two obstacles, joint belief: end to end (minutes)")
-        e2e = end_to_end(two_obstacles("joint"), "belief_cdc_two_joint.stride")
-        _say(f"  end to end {float(e2e['seconds']):.1f} s; joint parse → verdict")  # type: ignore[arg-type]
-        joint_solve, jres = _median(lambda: solve_text(two_obstacles("joint"), "j.stride"), 1)
-        _say(f"  joint {joint_solve:.1f} s; individual beliefs: parse → verdict")
-        indiv_solve, ires = _median(lambda: solve_text(two_obstacles("individual"),
-                                                       "i.stride"), 1)
-        rows += [("two obstacles, joint belief, parse → verdict", joint_solve,
-                  jres[1].realizable, 1),  # type: ignore[index]
-                 ("two obstacles, individual beliefs, parse → verdict", indiv_solve,
-                  ires[1].realizable, 1),  # type: ignore[index]
-                 ("two obstacles, joint, end to end (certified C + Python)",
-                  float(e2e["seconds"]), True, 1)]  # type: ignore[arg-type]
+        _say("one obstacle: end to end")
+        runs["one obstacle"] = isolated(lambda: end_to_end(one_text, "belief_cdc.stride"))
+        for mode in ("joint", "individual"):
+            _say(f"two obstacles, {mode} belief: end to end (a minute or two)")
+            runs[f"two obstacles, {mode}"] = isolated(
+                lambda mode=mode: end_to_end(two_obstacles(mode),  # type: ignore[misc]
+                                             f"belief_cdc_two_{mode}.stride"))
+            r = runs[f"two obstacles, {mode}"]
+            _say(f"  {float(r['seconds']):.1f} s: {r['certified']}")  # type: ignore[arg-type]
+        for name, r in runs.items():
+            rows.append((f"{name}, end to end (certified C + Python)", float(r["seconds"]),  # type: ignore[arg-type]
+                         bool(r["realizable"]), 1))
 
     lines += ["## Targets", ""]
     speed = SLUGS_BELIEF_SECONDS / t_import
@@ -130,27 +182,39 @@ def main(quick: bool) -> str:
                  f"{SLUGS_BELIEF_SECONDS:.0f} s on the authors' one-region spec → "
                  f"{speed:.0f}× (target ≥ 20×): {'met' if speed >= 20 else 'NOT met'}; "
                  f"verdicts equal: {same}")
-    if e2e is not None and joint_solve is not None and indiv_solve is not None:
-        s = float(e2e["seconds"])  # type: ignore[arg-type]
+    if runs:
+        joint, indiv = runs["two obstacles, joint"], runs["two obstacles, individual"]
+        s = float(joint["seconds"])  # type: ignore[arg-type]
         lines.append(f"- two-obstacle joint CDC end to end: {s:.1f} s (target < "
                      f"{TARGET_END_TO_END:.0f} s: {'met' if s < TARGET_END_TO_END else 'NOT met'}"
-                     f"; thesis 34 min → {THESIS_TWO_OBSTACLE_SECONDS / s:.1f}× faster); "
-                     f"{e2e['certified']} ({e2e['nodes']} controller nodes; certify raises "
+                     f"; thesis 34 min → {THESIS_TWO_OBSTACLE_SECONDS / s:.0f}× faster); "
+                     f"{joint['certified']} ({joint['nodes']} controller nodes; certify raises "
                      "on any violation)")
-        ratio = joint_solve / indiv_solve
-        lines.append(f"- joint / individual synthesis time: {joint_solve:.1f} s / "
-                     f"{indiv_solve:.1f} s = {ratio:.0%} (thesis: {THESIS_JOINT_RATIO:.0%})")
+
+        def synthesis(r: dict[str, object]) -> float:
+            t = r["timings"]
+            return float(t["encode"] + t["solve"])  # type: ignore[index]
+
+        ratio = synthesis(joint) / synthesis(indiv)
+        e2e_ratio = s / float(indiv["seconds"])  # type: ignore[arg-type]
+        lines.append(f"- joint / individual synthesis time (encode + solve, strategy recorded): "
+                     f"{synthesis(joint):.1f} s / {synthesis(indiv):.1f} s = {ratio:.0%}; end to "
+                     f"end {e2e_ratio:.0%} (thesis: {THESIS_JOINT_RATIO:.0%}, not reproduced "
+                     f"when above it)")
     else:
         lines.append("- two-obstacle figures: not measured in --quick mode (minutes each)")
     lines += ["", "## Measurements", "", "| game | seconds (median) | realizable | repeats |",
               "| --- | --- | --- | --- |"]
     lines += [f"| {n} | {t:.2f} | {r} | {k} |" for n, t, r, k in rows]
-    if e2e is not None:
-        lines += ["", "End-to-end phases (s): " + ", ".join(
-            f"{k} {v:.2f}" for k, v in e2e["timings"].items()),  # type: ignore[attr-defined]
-            "", "Files: " + ", ".join(e2e["files"])]  # type: ignore[arg-type]
+    if runs:
+        lines += ["", "### End to end, per phase (one run each, side by side, each in its own "
+                  "forked process)", "", *phase_table(runs), "",
+                  "Files: " + ", ".join(runs["two obstacles, joint"]["files"])]  # type: ignore[arg-type]
     lines += ["", "Commands: `.venv/bin/python -m benchmarks.run --only belief` "
-              "(`--quick` skips the two-obstacle games).", ""]
+              "(`--quick` skips the end-to-end runs); one phase at a time: "
+              "`.venv/bin/python -c \"from benchmarks.belief import two_obstacles; "
+              "open('/tmp/two_joint.stride','w').write(two_obstacles('joint'))\"` then "
+              "`/usr/bin/time -v .venv/bin/stride compile /tmp/two_joint.stride -o /tmp/out`.", ""]
     return "\n".join(lines)
 
 
