@@ -266,27 +266,30 @@ agent cassie : biped {
 
 def test_step_heights_match_an_explicit_enumeration() -> None:
     """The step height chosen with an action is the terrain rise of every landing of that step
-    (every outcome; across the east/west edge in any profile the next cell may have)."""
+    (every outcome; across the east/west edge in any profile the next cell may have), and a
+    step that may land across the north or south edge is flat."""
     game, spec = lower_action_mission(parse_mission(STAIRS, "steps.stride"))
     n = spec.fine.cols
     profiles = spec.terrain.profiles
     assert len(profiles) > 1
     steps = dict(spec.steps)
     mm = dict(spec.heights)
-    table = [c for c in game.sys_safety if c.label.startswith("on ")]
-    assert table
+    table = [c for c in game.sys_safety if c.label.startswith(("on ", "a step landing"))]
+    assert any(c.label.startswith("a step landing") for c in table)
     rng = random.Random(3)
     allowed_some = refused_some = 0
     for _ in range(400):
         p = rng.choice(profiles)
         step, turn = rng.choice(list(steps)), rng.choice(["left", "none", "right"])
-        at = {"x": rng.randrange(n), "y": 6, "heading": rng.randrange(16), "stance": "left",
+        at = {"x": rng.randrange(n), "y": rng.choice([0, 1, 6, n - 1]),
+              "heading": rng.randrange(16), "stance": "left",
               "t_nd": "nominal", "lateral": "none", "req": "east", "prev": "east",
               "wrap_x": "none", "wrap_y": "none", "terrain": p.name, "step": step,
               "turn": turn}
         # the explicit landings of this action: every outcome of the step it starts
         landings = explicit_moves(at, n, spec.fine.fx, steps)
         rises = set()
+        north_south = any(m[7] != "none" for m in landings)
         for x2, _y2, _h, _s, _t, _l, wx, _wy in landings:
             base = p.heights[at["x"]]
             if wx == "none":
@@ -298,20 +301,10 @@ def test_step_heights_match_an_explicit_enumeration() -> None:
         for dz, h in mm.items():
             chosen = dict(at, dz=dz)
             ok = rho(table, {}, chosen)  # the table reads only the chosen (next) state
-            assert ok == (rises == {h}), (chosen, rises)
+            assert ok == (rises == {h} and (h == 0 or not north_south)), (chosen, rises)
             allowed_some += ok
             refused_some += not ok
     assert allowed_some > 50 and refused_some > 50
-
-
-def test_a_step_across_the_north_edge_is_flat() -> None:
-    game, spec = lower_action_mission(parse_mission(STAIRS, "steps.stride"))
-    rule = [c for c in game.sys_safety if c.label.startswith("a step across the north")]
-    assert len(rule) == 1
-    cur = {"step": "s1", "dz": "up1"}
-    assert not rho(rule, cur, {"wrap_y": "north"})
-    assert rho(rule, cur, {"wrap_y": "none"})
-    assert rho(rule, dict(cur, dz="flat"), {"wrap_y": "south"})
 
 
 def test_a_step_longer_than_half_the_fine_grid_is_diagnosed() -> None:

@@ -10,8 +10,8 @@ of every such landing — so no foot lands on a tread edge, whatever the outcome
 across the east edge is in the next cell, whose profile q the environment reveals at the
 crossing (any profile: height q[x″ − C] + p.east − p[x′]); across the west edge q[x″ + C] −
 q.east − p[x′].  A column where the outcomes disagree admits no step height, so the action is
-not taken there.  Crossing north or south (stairs have walls there) needs a flat step: that
-part is checked when the step is executed, on the crossing flag.
+not taken there.  A step that may cross the north or south edge (stairs have walls there)
+must be flat: for a non-flat step height, every landing row y′ + Δrow stays inside the grid.
 
 The table is precomputed per (profile, set of column offsets of the outcomes) and written as
 "terrain′ = p ∧ the action is one with these offsets ⇒ ⋁ dz′ = Δz ∧ x′ ∈ the columns where
@@ -34,12 +34,12 @@ Action = tuple[str, str, int]
 
 def landing_offsets(delta: Callable[[int, str], tuple[int, int]],
                     shift: Callable[[int, str, str], tuple[int, int]], step: str, dh: int,
-                    h: int) -> tuple[int, ...]:
-    """The column offsets x″ − x′ of a step of length ``step`` turning by ``dh`` from heading
-    ``h``, over its outcomes (sorted, distinct)."""
+                    h: int, axis: int = 0) -> tuple[int, ...]:
+    """The column (``axis`` 0) or row (1) offsets of the landing of a step of length ``step``
+    turning by ``dh`` from heading ``h``, over its outcomes (sorted, distinct)."""
     h2 = (h + dh) % HEADINGS
-    dx = delta(h2, step)[0]
-    return tuple(sorted({dx + shift(h2, t, lat)[0] for t, lat in outcomes(dh, h2)}))
+    d = delta(h2, step)[axis]
+    return tuple(sorted({d + shift(h2, t, lat)[axis] for t, lat in outcomes(dh, h2)}))
 
 
 def allowed_heights(p: Profile, profiles: tuple[Profile, ...], offsets: tuple[int, ...],
@@ -92,4 +92,24 @@ def height_table(profiles: tuple[Profile, ...], heights: tuple[tuple[str, int], 
             out.append((ir.Implies(chosen, ir.disj(options)),
                         f"on {p.name} ground a step landing {list(offsets)} columns ahead has "
                         "the height difference of every landing as its step height"))
+    return out
+
+
+def inside_rows(rows: int, flat: str, actions: dict[tuple[int, ...], list[Action]]
+                ) -> list[tuple[ir.Expr, str]]:
+    """A non-flat step lands inside the grid's rows on every outcome (no north or south
+    crossing), per set of row offsets."""
+    out: list[tuple[ir.Expr, str]] = []
+    y2 = ir.Var("y", True)
+    for offsets, acts in actions.items():
+        lo, hi = max(0, -min(offsets)), rows - 1 - max(0, max(offsets))
+        if lo == 0 and hi == rows - 1:
+            continue
+        chosen = ir.disj([ir.conj([ir.eq("step", s, True), ir.eq("turn", t, True),
+                                   ir.Compare("=", ir.Var("heading", True), ir.Const(h))])
+                          for s, t, h in acts])
+        out.append((ir.Implies(ir.And((chosen, ir.Not(ir.eq("dz", flat, True)))),
+                               cols_in(y2, list(range(lo, hi + 1)))),
+                    f"a step landing {list(offsets)} rows ahead crosses no north or south edge "
+                    "unless it is flat (stairs run east–west)"))
     return out

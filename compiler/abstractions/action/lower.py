@@ -59,7 +59,11 @@ from stride.compiler.abstractions.action.geometry import (
     FineGrid,
     unit,
 )
-from stride.compiler.abstractions.action.heights import height_table, landing_offsets
+from stride.compiler.abstractions.action.heights import (
+    height_table,
+    inside_rows,
+    landing_offsets,
+)
 from stride.compiler.abstractions.action.motion import (
     AXES,
     LATERAL,
@@ -193,8 +197,10 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
                  source: str | None) -> ir.Game:
     fine = spec.fine
     staired = len(spec.terrain.profiles) > 1
+    # symbol order is code order, and strategy extraction answers with the least code: among
+    # the moves the strategy allows, no turn before a turn, the longest step first
     step_names = ("stand", *(n for n, _ in spec.steps))
-    turn_names = tuple(n for n, _, _ in spec.turns)
+    turn_names = (spec.none_turn, *(n for n, dh, _ in spec.turns if dh != 0))
     height_names = tuple(n for n, _ in spec.heights)
     env: ir.Owner = "env"
     sys: ir.Owner = "sys"
@@ -365,22 +371,23 @@ def _cardinal(primed: bool) -> ir.Expr:
 
 def _step_heights(ctx: LoweringContext, spec: ActionSpec, span: Span | None,
                   staired: bool) -> None:
-    """dz′ is the terrain height difference of the chosen step, whatever its outcome
-    (:mod:`.heights`); a north or south crossing is a flat step."""
+    """dz′ is the terrain height difference of the chosen step, whatever its outcome, and a
+    step that may cross the north or south edge is flat (:mod:`.heights`)."""
     actions: dict[tuple[int, ...], list[tuple[str, str, int]]] = {}
+    rows: dict[tuple[int, ...], list[tuple[str, str, int]]] = {}
     for sname, _ in spec.steps:
         for tname, dh, _ in spec.turns:
             for h in range(HEADINGS):
                 offs = landing_offsets(spec.delta, spec.shift, sname, dh, h)
                 actions.setdefault(offs, []).append((sname, tname, h))
-    for formula, label in height_table(spec.terrain.profiles, spec.heights,
-                                       dict(sorted(actions.items())), staired):
-        ctx.sys_safety(formula, span, label)
+                offs = landing_offsets(spec.delta, spec.shift, sname, dh, h, axis=1)
+                rows.setdefault(offs, []).append((sname, tname, h))
+    rules = height_table(spec.terrain.profiles, spec.heights, dict(sorted(actions.items())),
+                         staired)
     if staired:
-        ctx.sys_safety(ir.Implies(ir.And((ir.Not(ir.eq("wrap_y", "none", True)),
-                                          ir.Not(ir.eq("step", "stand")))),
-                                  ir.eq("dz", spec.flat_height)), span,
-                       "a step across the north or south edge is flat (stairs run east–west)")
+        rules += inside_rows(spec.fine.rows, spec.flat_height, dict(sorted(rows.items())))
+    for formula, label in rules:
+        ctx.sys_safety(formula, span, label)
 
 
 def heading_steps(delta_theta: float) -> int | None:
