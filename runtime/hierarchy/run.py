@@ -253,11 +253,17 @@ class Hierarchy:
                                               "cells; the action planner models ±1")
                     elif completes and not res.tracking_ok:
                         # the foot drifted to lateral_side (+1 = left of the heading)
-                        lateral = "left" if res.lateral_side > 0 else "right"
+                        # the waypoint moves one fine cell toward the CoM apex (lateral_side
+                        # +1: the waypoint was left of the apex, so it moves right)
+                        lateral = "right" if res.lateral_side > 0 else "left"
                     if t_nd != "nominal" or lateral != "none":
                         sx, sy = spec.shift(h2, t_nd, lateral)
+                        old = self.world(cell, nx, ny)
                         nx, ny = nx + sx, ny + sy
-                        self._re_anchor(walker, res, self.world(cell, nx, ny))
+                        if t_nd != "nominal":
+                            self._re_anchor(walker, res, self.world(cell, nx, ny))
+                        else:
+                            self._move_waypoint(walker, old, self.world(cell, nx, ny))
                         log.corrections += 1
                     if dh != 0 and h in CARDINAL.values():
                         log.turns += 1
@@ -316,6 +322,15 @@ class Hierarchy:
         if c not in self.spec.terrain.by_cell:
             return self.ground(cell, min(max(nx, 0), f.cols - 1))
         return self.ground(c, nx % f.cols)
+
+    @staticmethod
+    def _move_waypoint(walker: Walker, old: tuple[float, float], new: tuple[float, float]
+                       ) -> None:
+        """A lateral waypoint correction (§3.6.2): the robot stays where the step put it and
+        the waypoint moves one fine cell toward its CoM, so Δy1 = y_waypoint − y_apex (along
+        the heading's left normal) changes by that move."""
+        nrm = (-math.sin(walker.yaw), math.cos(walker.yaw))
+        walker.dy1 += (new[0] - old[0]) * nrm[0] + (new[1] - old[1]) * nrm[1]
 
     @staticmethod
     def _re_anchor(walker: Walker, res: StepResult, target: tuple[float, float]) -> None:

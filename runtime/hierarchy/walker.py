@@ -155,11 +155,16 @@ class Walker:
     def decide(self, d: float, delta_theta: float,
                preview: Sequence[horizon.Keyframe]) -> Choice | None:
         """The next apex velocity of keyframe (d, Δθ): the first velocity of the least-λ safe
-        velocity plan over it and the previewed keyframes (the keyframe repeated once when
-        nothing is previewed, as during a turn); the one-step choice when no velocity keeps
-        b_safety even for this keyframe."""
+        velocity plan over it and the previewed keyframes (padded with straight steps to
+        ``HORIZON``); the one-step choice when no velocity keeps b_safety even for this
+        keyframe."""
         p = self.params
-        ahead = list(preview)[:HORIZON - 1] or [(d, delta_theta)]
+        ahead = list(preview)[:HORIZON - 1]
+        # beyond the preview (a crossing or a stand ends it) the walk is assumed to go on
+        # straight with the last step length, so no velocity is chosen that only survives
+        # the steps the preview happens to show
+        pad = (ahead[-1][0] if ahead else d, 0.0)
+        ahead += [pad] * (HORIZON - 1 - len(ahead))
         self.planned = horizon.plan(p, [(d, delta_theta), *ahead], self.v_apex, self.dy1,
                                     self.dy2)
         v = self.planned.best()

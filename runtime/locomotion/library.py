@@ -21,6 +21,7 @@ import numpy as np
 from stride.runtime.locomotion.keyframes import TABLE_3_2, KeyframeParams, UnsafeKeyframeError
 from stride.runtime.locomotion.pipm import G, PIPMError, omega_from_h_apex
 from stride.runtime.locomotion.safety import max_heading_change, transition_safe
+from stride.runtime.locomotion.turning import TurnStarts, turn_starts
 
 NamedValues = Sequence[tuple[str, float]]
 
@@ -134,6 +135,9 @@ class LibraryReport:
     omega: float
     delta_theta_max: float
     table: TransitionTable | None
+    turns: tuple[TurnStarts, ...] = ()
+    """The turning sequences checked for the table (§3.3): per heading change, whether a turn
+    toward / away from the stance foot can be walked within b_safety."""
 
     @property
     def ok(self) -> bool:
@@ -201,7 +205,8 @@ def _entry_issues(lib: KeyframeLibrary, omega: float, dtheta_max: float,
     return out
 
 
-def _table(lib: KeyframeLibrary, omega: float, v_grid: np.ndarray) -> TransitionTable:
+def _table(lib: KeyframeLibrary, omega: float, v_grid: np.ndarray,
+           turns: tuple[TurnStarts, ...] = ()) -> TransitionTable:
     actions: list[KeyframeAction] = []
     for dn, d in lib.step_lengths:
         for hn, th in lib.headings:
@@ -217,6 +222,14 @@ def _table(lib: KeyframeLibrary, omega: float, v_grid: np.ndarray) -> Transition
     arrive = np.asarray(np.any(feasible, axis=1))  # R_a: velocities action a can end in
     blocked = np.asarray(arrive.astype(np.int64) @ (~start).T.astype(np.int64)) > 0
     permitted = ~blocked & np.any(arrive, axis=1)[:, None] & np.any(start, axis=1)[None, :]
+    # the library of permissible turning sequences (§3.3): where a turn toward the stance foot
+    # cannot be walked within b_safety but the turn away from it can, no turning step of the
+    # inward step length (eq. 3.2's first step) is permitted, so every turn starts away
+    for ts in turns:
+        if ts.away and not ts.toward:
+            for j, a in enumerate(actions):
+                if math.isclose(a.d, ts.inward) and math.isclose(a.delta_theta, ts.delta_theta):
+                    permitted[:, j] = False
     v_n: list[tuple[float, float] | None] = []
     for a in range(len(actions)):
         vs = v_grid[arrive[a]]
@@ -249,5 +262,8 @@ def verify_library(lib: KeyframeLibrary) -> LibraryReport:
         return LibraryReport(lib, (LibraryIssue("v_inc", None, None, str(exc), lib.v_inc),),
                              omega, dtheta_max, None)
     issues += _entry_issues(lib, omega, dtheta_max, v_grid)
-    table = None if issues else _table(lib, omega, v_grid)
-    return LibraryReport(lib, tuple(issues), omega, dtheta_max, table)
+    if issues:
+        return LibraryReport(lib, tuple(issues), omega, dtheta_max, None)
+    params = lib.to_params()
+    turns = tuple(turn_starts(params, th) for _, th in lib.headings if abs(th) > 1e-12)
+    return LibraryReport(lib, (), omega, dtheta_max, _table(lib, omega, v_grid, turns), turns)
