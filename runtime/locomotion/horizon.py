@@ -74,7 +74,8 @@ def expand(p: KeyframeParams, layer: Layer, d: float, dtheta: float, first: bool
     safe = np.asarray(transition_safe(layer.v[:, None], vs[None, :], d, dtheta,
                                       layer.y2[:, None], w, p.v_switch_max))
     rows, cols = np.nonzero(safe)
-    empty = Layer(*(np.zeros(0) for _ in range(4)), np.zeros(0, dtype=np.int64))
+    z = np.zeros(0)
+    empty = Layer(z, z, z, z, np.zeros(0, dtype=np.int64))
     if not len(rows):
         return empty
     rot = rotate_apex(layer.v[rows], layer.y1[rows], layer.y2[rows], dtheta)
