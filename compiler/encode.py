@@ -184,6 +184,8 @@ class _VarMasks:
         self.game = game
         self.index = {v.name: k for k, v in enumerate(game.variables)}
         self.mask: dict[int, int] = {}
+        self.relational: set[int] = set()
+        """Nodes (by id) with a comparison or sum of two non-constant terms below them."""
         self._keep: list[Expr] = []
 
     def of(self, root: Expr) -> int:
@@ -201,6 +203,11 @@ class _VarMasks:
                 for c in kids:
                     m |= mask[id(c)]
                 mask[id(node)] = m
+                if any(id(c) in self.relational for c in kids) or (
+                    isinstance(node, Compare | Add | Sub)
+                    and not any(isinstance(c, Const) for c in kids)
+                ):
+                    self.relational.add(id(node))
                 self._keep.append(node)
                 continue
             stack.append((node, True))
@@ -226,10 +233,18 @@ class _VarMasks:
 
 
 def _interacting_groups(game: Game, masks: _VarMasks) -> list[list[str]]:
-    """Variables compared with or added to each other, grouped (union–find), in declaration
-    order of their first member."""
+    """Variables compared with or added to each other, grouped (union–find); groups in
+    declaration order of their first member.
+
+    With :data:`WEIGHED_GROUPS`, a pair is grouped only when it is compared often relative to
+    how often it merely occurs together: in a case-by-case table such as
+    ``(s_c = 14 ∧ st0 = 14) → st0' = 27 ∨ …`` the cells are only ever compared with constants,
+    and one stray ``st0' ≠ s_c`` among thousands of such lines should not interleave their
+    bits (the thesis' two-obstacle navigation game: interleaved, no verdict in 300 s; in
+    blocks, 13 s).  Groups then go top down by :func:`_guard_scores`."""
     parent = {v.name: v.name for v in game.variables}
     order = {v.name: i for i, v in enumerate(game.variables)}
+    index = {v.name: k for k, v in enumerate(game.variables)}
 
     def find(x: str) -> str:
         while parent[x] != x:
@@ -246,19 +261,90 @@ def _interacting_groups(game: Game, masks: _VarMasks) -> list[list[str]]:
     for k, v in enumerate(game.variables):
         if not isinstance(v.domain, BoolDomain):
             numeric |= 0b11 << (2 * k)
+    compared: dict[tuple[str, str], int] = {}
     seen_masks: set[int] = set()
     for node in masks.nodes():
         if isinstance(node, Compare | Add | Sub):
             m = masks.mask[id(node)] & numeric
-            if m in seen_masks:
+            if not WEIGHED_GROUPS and m in seen_masks:
                 continue
             seen_masks.add(m)
-            for a, b in itertools.pairwise(masks.names(m)):
-                union(a, b)
+            for pair in itertools.pairwise(masks.names(m)):
+                compared[pair] = compared.get(pair, 0) + 1
+    together = _co_occurrences(game, masks, compared) if WEIGHED_GROUPS else {}
+    for (a, b), n in compared.items():
+        if not WEIGHED_GROUPS or n * COMPARED_SHARE >= together.get((a, b), 0):
+            union(a, b)
     groups: dict[str, list[str]] = {}
     for v in game.variables:
         groups.setdefault(find(v.name), []).append(v.name)
-    return sorted(groups.values(), key=lambda g: order[g[0]])
+    out = sorted(groups.values(), key=lambda g: order[g[0]])
+    if WEIGHED_GROUPS:
+        guards = _guard_scores(game, masks)
+        floor = GUARD_SHARE * (len(game.env_safety) + len(game.sys_safety))
+        score = {id(g): max(guards[index[n]] for n in g) for g in out}
+        top = [g for g in out if score[id(g)] >= max(floor, 1)]
+        top.sort(key=lambda g: -score[id(g)])  # stable: ties keep declaration order
+        out = top + [g for g in out if score[id(g)] < max(floor, 1)]
+    return out
+
+
+WEIGHED_GROUPS = True
+"""Group by :func:`_interacting_groups`' weighed rule and order groups by guard score (the
+old rule — every compared pair interleaved, groups in declaration order — when off)."""
+COMPARED_SHARE = 200
+"""Two variables are interleaved when at least one in this many of the safety conjuncts that
+mention both compares (or adds) them.  Measured: the thesis' obstacle tables compare cells
+with each other once in 1,207–2,584 shared conjuncts (interleaving them: no verdict in 300 s);
+``belief_cdc.stride`` compares Cassie's and the mover's coordinates about once in 100 (in
+blocks its solve takes twice as long)."""
+GUARD_SHARE = 0.05
+"""Groups whose guard score (:func:`_guard_scores`) reaches this share of the safety conjuncts
+go on top, highest first; the others keep declaration order below them."""
+"""Two variables are interleaved when at least one in this many of the safety conjuncts that
+mention both compares (or adds) them."""
+
+
+def _safety_masks(game: Game, masks: _VarMasks) -> list[int]:
+    return [masks.of(c.formula) for sec in (Section.ENV_SAFETY, Section.SYS_SAFETY)
+            for c in game.section(sec)]
+
+
+def _co_occurrences(game: Game, masks: _VarMasks, pairs: Iterable[tuple[str, str]]
+                    ) -> dict[tuple[str, str], int]:
+    """For each pair, how many safety conjuncts mention both (either copy)."""
+    index = {v.name: k for k, v in enumerate(game.variables)}
+    wanted = {(a, b): (0b11 << 2 * index[a], 0b11 << 2 * index[b]) for a, b in pairs}
+    counts = dict.fromkeys(wanted, 0)
+    for m in _safety_masks(game, masks):
+        for pair, (ma, mb) in wanted.items():
+            if m & ma and m & mb:
+                counts[pair] += 1
+    return counts
+
+
+def _guard_scores(game: Game, masks: _VarMasks) -> list[int]:
+    """For each variable, in how many table-like safety conjuncts it is read (current copy
+    only) while another variable's next value is constrained: a variable that selects the
+    updates of others case by case (the robot cell in the thesis' obstacle tables,
+    ``(s_c = 14 ∧ st0 = 14) → st0' = 27 ∨ …``) goes above them.  Table-like: every comparison
+    is with a constant (relations such as ``s' = s + 4`` want interleaving instead)."""
+    n = len(game.variables)
+    scores = [0] * n
+    for sec in (Section.ENV_SAFETY, Section.SYS_SAFETY):
+        for conjunct in game.section(sec):
+            m = masks.of(conjunct.formula)
+            if id(conjunct.formula) not in masks.relational:
+                _score_guards(m, n, scores)
+    return scores
+
+
+def _score_guards(m: int, n: int, scores: list[int]) -> None:
+    if m:
+        primed = [k for k in range(n) if m >> (2 * k + 1) & 1]
+        for k in range(n):
+            if m >> (2 * k) & 3 == 1 and any(p != k for p in primed):
+                scores[k] += 1
 
 
 def variable_order(game: Game, ordering: str, masks: _VarMasks | None = None
