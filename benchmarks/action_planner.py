@@ -47,7 +47,9 @@ class Synthesis:
     nodes: int
     edges: int
     timings: dict[str, float]
-    certified: bool
+    certified: int
+    """Machine nodes certify checked (reachable from the initial nodes); certify raises on a
+    machine that breaks its game, so a measured compile is a certified one."""
 
 
 def _compile_action(path: Path) -> Synthesis:
@@ -64,7 +66,7 @@ def _compile_action(path: Path) -> Synthesis:
                         ordering=ORDERING)
     timings = {"lower": lowered, **comp.timings}
     return Synthesis(time.perf_counter() - t0, time.process_time() - c0, comp.machine.num_nodes,
-                     comp.machine.num_edges, timings, comp.report.ok)
+                     comp.machine.num_edges, timings, comp.report.reachable)
 
 
 def _median_run(runs: list[Synthesis]) -> Synthesis:
@@ -72,7 +74,7 @@ def _median_run(runs: list[Synthesis]) -> Synthesis:
     ordered = sorted(runs, key=lambda r: r.wall)
     mid = ordered[len(ordered) // 2]
     return Synthesis(mid.wall, statistics.median(r.cpu for r in runs), mid.nodes, mid.edges,
-                     mid.timings, all(r.certified for r in runs))
+                     mid.timings, mid.certified)
 
 
 PHASES = ("lower", "encode", "solve", "extract", "certify", "emit")
@@ -160,7 +162,7 @@ def main(quick: bool = False) -> str:
               " | ".join(PHASES) + " |", "| --- " * (6 + len(PHASES)) + "|"]
     for label, r in rows:
         lines.append(f"| {label} | {r.wall:.1f} s | {r.cpu:.1f} s | {r.nodes:,} | {r.edges:,} | "
-                     f"{'yes' if r.certified else 'NO'} | " + " | ".join(
+                     f"{r.certified:,} of {r.nodes:,} | " + " | ".join(
                          f"{r.timings[k]:.1f} s" if k in r.timings else "–" for k in PHASES)
                      + " |")
     lines += ["", f"![phases]({FIGURE.name})", "", ENCODING_NOTE]
