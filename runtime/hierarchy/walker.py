@@ -44,6 +44,16 @@ WEIGHT_SHIFTS = (0.05, 0.08, 0.11, 0.14, 0.17, 0.2)
 """|Δy2| (m) a standing keyframe may leave the CoM at beside the stance foot."""
 
 
+def padded(keyframes: Sequence[horizon.Keyframe], n: int, d: float) -> list[horizon.Keyframe]:
+    """The first ``n`` keyframes, padded with straight steps: beyond the preview (a crossing
+    or a stand ends it) the walk is assumed to go on straight with the last step length
+    (``d`` if there is none), so no velocity is chosen that only survives the steps the
+    preview happens to show."""
+    out = list(keyframes)[:n]
+    pad = (out[-1][0] if out else d, 0.0)
+    return out + [pad] * (n - len(out))
+
+
 @dataclass(frozen=True)
 class Push:
     """A sagittal perturbation during a step: the CoM is moved to x = fraction·x_switch with
@@ -131,16 +141,13 @@ class Walker:
         else:
             sep = math.inf
         best: tuple[tuple[int, float, float], float] | None = None
+        ahead = padded(preview, HORIZON, p.step_lengths[len(p.step_lengths) // 2])
         for m in WEIGHT_SHIFTS:
             if m > sep + 1e-9:
                 continue
-            if preview:
-                pl = horizon.plan(p, list(preview)[:HORIZON], p.v_apex_min, reach - s * m, s * m)
-                v = pl.best()
-                key = (-pl.depth, pl.first[v] if v is not None else math.inf,
-                       abs(m - p.delta_y2_d))
-            else:
-                key = (0, 0.0, abs(m - p.delta_y2_d))
+            pl = horizon.plan(p, ahead, p.v_apex_min, reach - s * m, s * m)
+            v = pl.best()
+            key = (-pl.depth, pl.first[v] if v is not None else math.inf, abs(m - p.delta_y2_d))
             if best is None or key < best[0]:
                 best = (key, m)
         if best is None:
@@ -159,14 +166,8 @@ class Walker:
         ``HORIZON``); the one-step choice when no velocity keeps b_safety even for this
         keyframe."""
         p = self.params
-        ahead = list(preview)[:HORIZON - 1]
-        # beyond the preview (a crossing or a stand ends it) the walk is assumed to go on
-        # straight with the last step length, so no velocity is chosen that only survives
-        # the steps the preview happens to show
-        pad = (ahead[-1][0] if ahead else d, 0.0)
-        ahead += [pad] * (HORIZON - 1 - len(ahead))
-        self.planned = horizon.plan(p, [(d, delta_theta), *ahead], self.v_apex, self.dy1,
-                                    self.dy2)
+        ahead = padded([(d, delta_theta), *preview], HORIZON, d)
+        self.planned = horizon.plan(p, ahead, self.v_apex, self.dy1, self.dy2)
         v = self.planned.best()
         if v is not None:
             c = choice_at(p, d, self.v_apex, self.dy1, self.dy2, delta_theta, v)
