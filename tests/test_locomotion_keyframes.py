@@ -69,16 +69,10 @@ def test_library_section_3_3_passes_22_5() -> None:
     assert rep.table is not None
     n = len(rep.table.actions)
     assert n == 8 * 3 * 5 and rep.table.permitted.shape == (n, n)
-    # Theorems 2.1.1-2.1.2 permit every transition; the turning sequences (§3.3) do not: a
-    # turn toward the stance foot cannot be walked within b_safety, one away from it can, so
-    # no turning step of the inward length (0.28 m, eq. 3.2's first step) is permitted
+    assert rep.table.permitted.all()
+    # the turning sequences (§3.3): a turn toward the stance foot cannot be walked within
+    # b_safety, one away from it can (both directions)
     assert [(t.toward, t.away) for t in rep.turns] == [(False, True), (False, True)]
-    inward = [a.index for a in rep.table.actions if a.d == 0.28 and a.delta_theta != 0.0]
-    assert len(inward) == 2 * 5
-    assert not rep.table.permitted[:, inward].any()
-    rest = np.ones(n, dtype=bool)
-    rest[inward] = False
-    assert rep.table.permitted[:, rest].all()
 
 
 def test_library_30_degrees_is_an_error_with_the_bound() -> None:

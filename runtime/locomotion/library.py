@@ -136,8 +136,11 @@ class LibraryReport:
     delta_theta_max: float
     table: TransitionTable | None
     turns: tuple[TurnStarts, ...] = ()
-    """The turning sequences checked for the table (§3.3): per heading change, whether a turn
-    toward / away from the stance foot can be walked within b_safety."""
+    """The turning sequences checked (§3.3, :mod:`.turning`): per heading change, whether a
+    turn toward / away from the stance foot can be walked within b_safety.  For Table 3.2 a
+    turn toward it cannot; the action game should then start every turn away from the stance
+    foot (as the authors' spec does) — not done through the transition table, which has no
+    stance and, restricted, made small worlds' action games unrealizable."""
 
     @property
     def ok(self) -> bool:
@@ -205,8 +208,7 @@ def _entry_issues(lib: KeyframeLibrary, omega: float, dtheta_max: float,
     return out
 
 
-def _table(lib: KeyframeLibrary, omega: float, v_grid: np.ndarray,
-           turns: tuple[TurnStarts, ...] = ()) -> TransitionTable:
+def _table(lib: KeyframeLibrary, omega: float, v_grid: np.ndarray) -> TransitionTable:
     actions: list[KeyframeAction] = []
     for dn, d in lib.step_lengths:
         for hn, th in lib.headings:
@@ -222,14 +224,6 @@ def _table(lib: KeyframeLibrary, omega: float, v_grid: np.ndarray,
     arrive = np.asarray(np.any(feasible, axis=1))  # R_a: velocities action a can end in
     blocked = np.asarray(arrive.astype(np.int64) @ (~start).T.astype(np.int64)) > 0
     permitted = ~blocked & np.any(arrive, axis=1)[:, None] & np.any(start, axis=1)[None, :]
-    # the library of permissible turning sequences (§3.3): where a turn toward the stance foot
-    # cannot be walked within b_safety but the turn away from it can, no turning step of the
-    # inward step length (eq. 3.2's first step) is permitted, so every turn starts away
-    for ts in turns:
-        if ts.away and not ts.toward:
-            for j, a in enumerate(actions):
-                if math.isclose(a.d, ts.inward) and math.isclose(a.delta_theta, ts.delta_theta):
-                    permitted[:, j] = False
     v_n: list[tuple[float, float] | None] = []
     for a in range(len(actions)):
         vs = v_grid[arrive[a]]
@@ -266,4 +260,4 @@ def verify_library(lib: KeyframeLibrary) -> LibraryReport:
         return LibraryReport(lib, tuple(issues), omega, dtheta_max, None)
     params = lib.to_params()
     turns = tuple(turn_starts(params, th) for _, th in lib.headings if abs(th) > 1e-12)
-    return LibraryReport(lib, (), omega, dtheta_max, _table(lib, omega, v_grid, turns), turns)
+    return LibraryReport(lib, (), omega, dtheta_max, _table(lib, omega, v_grid), turns)
