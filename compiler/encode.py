@@ -189,29 +189,38 @@ class _VarMasks:
         self._keep: list[Expr] = []
 
     def of(self, root: Expr) -> int:
-        mask = self.mask
-        stack: list[tuple[Expr, bool]] = [(root, False)]
+        mask, relational, keep = self.mask, self.relational, self._keep
+        done = mask.get(id(root))
+        if done is not None:
+            return done
+        # (node, its children once expanded); each node's children are computed once
+        stack: list[tuple[Expr, tuple[Expr, ...] | None]] = [(root, None)]
         while stack:
-            node, expanded = stack.pop()
-            if id(node) in mask:
+            node, kids = stack.pop()
+            nid = id(node)
+            if nid in mask:
                 continue
-            kids = children(node)
-            if expanded or not kids:
-                m = 0
-                if isinstance(node, Var) and node.name in self.index:
-                    m = 1 << (2 * self.index[node.name] + int(node.primed))
+            if kids is None:
+                kids = children(node)
+                if kids:
+                    stack.append((node, kids))
+                    stack.extend((c, None) for c in kids if id(c) not in mask)
+                    continue
+            m = 0
+            rel = False
+            if kids:
                 for c in kids:
-                    m |= mask[id(c)]
-                mask[id(node)] = m
-                if any(id(c) in self.relational for c in kids) or (
-                    isinstance(node, Compare | Add | Sub)
-                    and not any(isinstance(c, Const) for c in kids)
-                ):
-                    self.relational.add(id(node))
-                self._keep.append(node)
-                continue
-            stack.append((node, True))
-            stack.extend((c, False) for c in kids if id(c) not in mask)
+                    cid = id(c)
+                    m |= mask[cid]
+                    rel = rel or cid in relational
+                if not rel and isinstance(node, Compare | Add | Sub):
+                    rel = not any(isinstance(c, Const) for c in kids)
+            elif isinstance(node, Var) and node.name in self.index:
+                m = 1 << (2 * self.index[node.name] + int(node.primed))
+            mask[nid] = m
+            if rel:
+                relational.add(nid)
+            keep.append(node)
         return mask[id(root)]
 
     def nodes(self) -> list[Expr]:
