@@ -106,3 +106,69 @@ def test_simulate_renders_the_run_in_mujoco(compiled, mission_dir: Path, tmp_pat
     frames = sorted(render.glob("frame_*.png"))
     assert len(frames) > 10 and all(f.stat().st_size > 1000 for f in frames)
     assert any(v.stat().st_size > 1000 for v in [*render.glob("*.mp4"), *render.glob("*.gif")])
+
+
+def test_preview_is_what_the_action_planner_then_commands(compiled) -> None:
+    """preview.keyframes reads the next actions off the table without stepping it: a nominal
+    rollout of the same controller commands exactly the previewed actions, in order."""
+    from stride.runtime.controller import load
+    from stride.runtime.hierarchy import preview
+
+    spec = compiled.spec
+    info = compiled.action.info
+    steps, turns = dict(spec.steps), {n: th for n, _, th in spec.turns}
+    checked = 0
+    for req in ("east", "south"):
+        ctrl = load(info.path, "python")
+        x, y, h = spec.start
+        cur: dict[str, object] = {"x": x, "y": y, "heading": h, "stance": "left",
+                                  "t_nd": "nominal", "lateral": "none", "req": "stop",
+                                  "prev": spec.start_side}
+        if "terrain" in {v.name for v in info.inputs}:
+            cur["terrain"] = spec.start_terrain
+        flags = getattr(spec, "with_crossings", None)
+        cur = dict(flags(None, cur)) if flags else cur
+        out = ctrl.init(cur)
+        cur["req"] = req
+        actions: list[tuple[float, float] | None] = []  # None: standing
+        previews: list[list[tuple[float, float]]] = []
+        for _ in range(60):
+            if str(out["step"]) == "stand":
+                actions.append(None)
+                previews.append([])
+            else:
+                actions.append((steps[str(out["step"])], turns[str(out["turn"])]))
+                previews.append(preview.keyframes(info, ctrl.node, spec, cur, 4))
+                x2, y2, h2, st, crossed = preview.advance(
+                    spec, int(str(cur["x"])), int(str(cur["y"])), int(str(cur["heading"])),
+                    str(cur["stance"]), str(out["step"]), str(out["turn"]))
+                if crossed:
+                    break
+                cur.update(x=x2, y=y2, heading=h2, stance=st)
+            for flag in ("wrap_x", "wrap_y"):
+                if flag in cur:
+                    cur[flag] = "none"
+            out = ctrl.step(cur)
+        for k, pv in enumerate(previews):
+            if pv:
+                assert actions[k + 1:k + 1 + len(pv)] == pv
+                checked += 1
+    assert checked > 0
+
+
+def test_a_cached_planner_is_recertified_against_the_current_game(compiled) -> None:
+    """--reuse: the emitted table read back as a machine certifies against the game the
+    lowering builds now; a game with other variables is refused (None), not trusted."""
+    import dataclasses
+
+    from stride.compiler.abstractions.action import lower_action_mission
+    from stride.compiler.certify import certify
+    from stride.runtime.hierarchy.controllers import machine_of
+
+    game, _ = lower_action_mission(compiled.mission)
+    machine = machine_of(compiled.action.info, game)
+    assert machine is not None and machine.num_nodes == compiled.nodes["action"]
+    certify(game, machine)
+    renamed = dataclasses.replace(game.variables[0], name="renamed")
+    other = dataclasses.replace(game, variables=(renamed, *game.variables[1:]), _index={})
+    assert machine_of(compiled.action.info, other) is None

@@ -12,23 +12,37 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from stride.runtime.hierarchy.choice import choice_at, choose
 from stride.runtime.locomotion import horizon
 from stride.runtime.locomotion.keyframes import TABLE_3_2
 from stride.runtime.locomotion.safety import check_transition
+from stride.runtime.locomotion.turning import WEIGHT_SHIFTS
 
 P = TABLE_3_2
 TURN = math.radians(22.5)
-START = (P.v_apex_min, -0.2, -0.08)  # left stance after a standing keyframe's weight shift
+START = (P.v_apex_min, -0.2, -0.08)  # left stance after a standing weight shift
 
 
-def _turn(straight: int, first: float) -> list[horizon.Keyframe]:
-    return [(0.31, 0.0)] * straight + [(first, TURN)] + [(0.31, TURN)] * 3 + [(0.31, 0.0)] * 6
+def _turn(straight: int, first: float, dtheta: float = TURN) -> list[horizon.Keyframe]:
+    return ([(0.31, 0.0)] * straight + [(first, dtheta)] + [(0.31, dtheta)] * 3
+            + [(0.31, 0.0)] * 6)
 
 
-def test_receding_horizon_keeps_b_safety_through_a_turn_away_from_the_stance_foot() -> None:
-    seq = _turn(3, 0.38)  # three straight steps end on the right foot: a left turn is away
-    v, y1, y2 = START
+@pytest.mark.parametrize(("side", "dtheta"), [(-1.0, TURN), (-1.0, -TURN), (1.0, TURN),
+                                              (1.0, -TURN)])
+def test_receding_horizon_keeps_b_safety_through_turns_away_from_the_stance_foot(
+        side: float, dtheta: float) -> None:
+    # side -1: standing on the left foot (lateral.py signs); the turn starts after 3 straight
+    # steps when that makes it a turn away from the stance foot, else after 2
+    stance_left_after = {3: side > 0, 2: side < 0}
+    k = next(n for n, left in stance_left_after.items() if left != (dtheta > 0))
+    seq = _turn(k, 0.38, dtheta)
+    # the standing weight shift (feet Δy2,d either side of the waypoint) with a safe plan
+    f = P.delta_y2_d
+    m = next(m for m in WEIGHT_SHIFTS
+             if horizon.plan(P, seq, P.v_apex_min, side * (f - m), side * m).complete)
+    v, y1, y2 = P.v_apex_min, side * (f - m), side * m
     speeds = []
     for i in range(len(seq) - 2):
         d, th = seq[i]
@@ -42,7 +56,7 @@ def test_receding_horizon_keeps_b_safety_through_a_turn_away_from_the_stance_foo
         assert abs(c.delta_y1_n + c.delta_y2_n) <= P.b_safety
         speeds.append(vn)
         v, y1, y2 = vn, c.delta_y1_n, c.delta_y2_n
-    assert max(speeds[:3]) > P.v_apex_min + 0.1  # it speeds up before the turn
+    assert max(speeds[:k]) > P.v_apex_min + 0.1  # it speeds up before the turn
 
 
 def test_the_old_standing_state_traps_the_greedy_choice_at_v_min() -> None:
