@@ -107,13 +107,23 @@ def _run_once(path: str, backend: str) -> dict[str, Any]:
     from stride.compiler.pipeline import check, load
 
     t0 = time.perf_counter()
+    c0 = _cpu()
     game = load(path)
     t_load = time.perf_counter() - t0
     result = check(game, backend=backend, strategy=False, verdict_only=True)
     total = time.perf_counter() - t0
     return {"realizable": result.realizable, "seconds": total, "load": t_load,
+            "cpu": _cpu() - c0,
             "encode": result.timings["encode"], "solve": result.timings["solve"],
             "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+
+
+def _cpu() -> float:
+    """CPU seconds (user + system) of this process and of its finished children (the `auto`
+    order's sifting search runs in one)."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def _child(path: Path, backend: str, timeout: float) -> dict[str, Any]:
@@ -137,6 +147,7 @@ class Run:
     encode: float | None = None
     solve: float | None = None
     rss_mb: float | None = None
+    cpu: float | None = None
     runs: int = 0
     error: str = ""
     timeout: float = TIMEOUT_S
@@ -163,7 +174,8 @@ def measure(path: Path, backend: str, *, repeats: int, timeout: float,
         return statistics.median(r[key] for r in runs)
 
     return Run("ok", runs[0]["realizable"], med("seconds"), med("load"), med("encode"),
-               med("solve"), max(r["rss_mb"] for r in runs), len(runs), timeout=timeout)
+               med("solve"), max(r["rss_mb"] for r in runs), med("cpu"), len(runs),
+               timeout=timeout)
 
 
 # --------------------------------------------------------------------------------------------
@@ -191,18 +203,19 @@ def _speedup(r: Run, fig: SlugsFigure | None, timeout: float) -> str:
     if fig is None:
         return "—"
     if r.status == "timeout":
-        return f"< {fig.cpu_s / r.timeout:.1f}×"
-    if r.status != "ok" or r.seconds is None:
+        return f"< {fig.cpu_s / r.timeout:.1f}× (wall)"
+    if r.status != "ok" or r.seconds is None or r.cpu is None:
         return "—"
     if fig.upper_bound:
         return f"n/a (SLUGS {fig.text})"
-    return f"{fig.cpu_s / r.seconds:.1f}×"
+    return f"{fig.cpu_s / r.cpu:.1f}× / {fig.cpu_s / r.seconds:.1f}×"
 
 
-def _speedup_value(r: Run, fig: SlugsFigure | None) -> float | None:
-    if fig is None or fig.upper_bound or r.status != "ok" or not r.seconds:
+def _speedup_value(r: Run, fig: SlugsFigure | None, wall: bool = False) -> float | None:
+    """SLUGS CPU s / stride CPU s (``wall``: / stride wall-clock s)."""
+    if fig is None or fig.upper_bound or r.status != "ok" or not r.seconds or not r.cpu:
         return None
-    return fig.cpu_s / r.seconds
+    return fig.cpu_s / (r.seconds if wall else r.cpu)
 
 
 def render(results: list[tuple[str, SlugsFigure | None, dict[str, Run]]], timeout: float,
@@ -218,11 +231,15 @@ def render(results: list[tuple[str, SlugsFigure | None, dict[str, Run]]], timeou
         f"{timeout:.0f} s per run (less when the benchmark's time budget runs out).  SLUGS "
         "verdicts and CPU seconds are not measured here: they "
         f"are read from {figures_from} (SLUGS with CUDD 3.0, dynamic reordering on, on a machine "
-        "of the same kind, one run each).  Speed-up = SLUGS CPU s / stride s.",
+        "of the same kind, one run each).  stride CPU s = user + system seconds of the run's "
+        "process and its sifting child (the `auto` order searches a sifted order in a second "
+        "process, in parallel).  Speed-up = SLUGS CPU s / stride CPU s (like for like; the "
+        "targets are judged on it) and, after the slash, SLUGS CPU s / stride wall-clock s "
+        "(which the load of the shared machine inflates).",
         "",
         "| file | SLUGS verdict | SLUGS CPU s | backend | stride verdict | equal | import s | "
-        "encode s | solve s | total s | speed-up | peak RSS MB |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "encode s | solve s | total s | CPU s | speed-up CPU / wall | peak RSS MB |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for name, fig, runs in results:
         for backend, r in runs.items():
@@ -236,7 +253,8 @@ def render(results: list[tuple[str, SlugsFigure | None, dict[str, Run]]], timeou
             lines.append(
                 f"| {name} | {fig.verdict if fig else '—'} | {fig.text if fig else '—'} | "
                 f"{backend} | {_verdict(r)} | {equal} | {f(r.load)} | {f(r.encode)} | "
-                f"{f(r.solve)} | {_secs(r, timeout)} | {_speedup(r, fig, timeout)} | "
+                f"{f(r.solve)} | {_secs(r, timeout)} | {f(r.cpu)} | "
+                f"{_speedup(r, fig, timeout)} | "
                 f"{'—' if r.rss_mb is None else f'{r.rss_mb:.0f}'} |")
     lines += ["", "## Targets", ""]
     with_fig = [(n, fig, r) for n, fig, runs in results for r in runs.values() if fig]
@@ -260,7 +278,10 @@ def render(results: list[tuple[str, SlugsFigure | None, dict[str, Run]]], timeou
         below20 = [n for n, v, r in vals if v is None or v < 20]
         below100 = [n for n, v, r in vals if v is None or v < 100]
         lowest = min((v for _, v, _ in vals if v is not None), default=None)
-        low = f"lowest measured {lowest:.1f}×" if lowest is not None else "no spec finished"
+        walls = [_speedup_value(r, fig, wall=True) for _, fig, r in timed]
+        low_wall = min((v for v in walls if v is not None), default=None)
+        low = (f"lowest measured {lowest:.1f}× in CPU seconds, {low_wall:.1f}× in wall-clock "
+               "seconds" if lowest is not None and low_wall is not None else "no spec finished")
         lines.append(f"- {backend}: ≥ 20× faster than SLUGS: "
                      + ("met" if not below20 else f"NOT met on {', '.join(below20)}")
                      + "; ≥ 100×: " + ("met" if not below100 else

@@ -90,8 +90,10 @@ larger than this, a sifted order is tried too, and the faster of the two on a pr
 solver's first steps is kept."""
 
 
-SIFT_SECONDS = 12.0
-"""``auto`` ordering: the CPU seconds the search for a sifted order may take."""
+SIFT_SECONDS = 8.0
+"""``auto`` ordering: the CPU seconds the search for a sifted order may take (measured: 1–5 s
+on the games where sifting pays, 16 s on the two-obstacle navigation game, where the static
+order is the better one anyway)."""
 
 
 class SiftSearch:
@@ -187,22 +189,34 @@ def encode_ordered(
     if progress:
         progress(f"relations have {size} nodes under the static order; sifting for a better one "
                  f"(at most {SIFT_SECONDS:.0f} CPU s)")
-    found = (early or SiftSearch(game, SIFT_SECONDS)).result()
+    search = early or SiftSearch(game, SIFT_SECONDS)
+    # Smaller relations do not mean faster fixpoints (on grid worlds the sifted order is
+    # smaller and ten times slower): race both orders on the solver's own first steps, in CPU
+    # seconds (wall clock depends on the load).  The static probe runs while the child sifts.
+    try:
+        static_s = probe_seconds(sym)
+    except BaseException:
+        search.cancel()
+        raise
+    found = search.result()
     if found is None:
         if progress:
             progress("sifting did not finish in time; keeping the static order")
         return sym
     fresh = make_manager(mgr.name, reordering=reordering)
     sifted = encode(game, fresh, levels=found, progress=progress)
-    # Smaller relations do not mean faster fixpoints (on grid worlds the sifted order is
-    # smaller and ten times slower): race both orders on the solver's own first steps.
-    sifted_s = probe_seconds(sifted)
-    static_s = probe_seconds(sym, budget=sifted_s)
+    sifted_s = probe_seconds(sifted, budget=static_s / SIFT_MARGIN)
     if progress:
-        shown = f"{static_s:.3f} s" if static_s != float("inf") else f"> {sifted_s:.3f} s"
-        progress(f"order race: static {shown}, sifted {sifted_s:.3f} s "
+        shown = f"{sifted_s:.3f} s" if sifted_s != float("inf") else \
+            f"> {static_s / SIFT_MARGIN:.3f} s"
+        progress(f"order race: static {static_s:.3f} s, sifted {shown} CPU "
                  f"over {PROBE_STEPS} fixpoint steps")
-    return sifted if sifted_s < static_s else sym
+    return sifted if sifted_s * SIFT_MARGIN < static_s else sym
+
+
+SIFT_MARGIN = 1.25
+"""``auto`` ordering keeps the sifted order only when its probe is this many times faster than
+the static order's: near ties (where CPU-time noise could decide) go to the static order."""
 
 
 PROBE_STEPS = 3
@@ -211,14 +225,14 @@ PROBE_STEPS = 3
 
 def probe_seconds(sym: SymbolicGame, steps: int = PROBE_STEPS,
                   budget: float | None = None) -> float:
-    """The time of the reachable states and the first ``steps`` steps of the solver's first X
-    fixpoint (goal 0, ring 0, assumption 0): a cheap sample of the real work under an order.
-    Infinite once more than ``budget`` seconds have gone (checked between steps)."""
+    """The CPU seconds of the reachable states and the first ``steps`` steps of the solver's
+    first X fixpoint (goal 0, ring 0, assumption 0): a cheap sample of the real work under an
+    order.  Infinite once more than ``budget`` CPU seconds have gone (checked between steps)."""
     from stride.compiler.solve import cpre, reachable_states
 
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     deadline = None if budget is None else t0 + budget
-    z = reachable_states(sym, deadline)
+    z = reachable_states(sym, deadline, clock=time.process_time)
     if z is None:
         return float("inf")
     reach_goal = sym.sys_live[0] & sym.prime(z)
@@ -229,9 +243,9 @@ def probe_seconds(sym: SymbolicGame, steps: int = PROBE_STEPS,
         if new_x == x:
             break
         x = new_x
-        if deadline is not None and time.perf_counter() > deadline:
+        if deadline is not None and time.process_time() > deadline:
             return float("inf")
-    return time.perf_counter() - t0
+    return time.process_time() - t0
 
 
 def check(

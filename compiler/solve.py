@@ -91,10 +91,11 @@ def winning_initial(sym: SymbolicGame, winning: Function, semantics: InitSemanti
     return bool((env_ok & ~good) == mgr.false)
 
 
-def reachable_states(sym: SymbolicGame, deadline: float | None = None) -> Function | None:
+def reachable_states(sym: SymbolicGame, deadline: float | None = None,
+                     clock: Callable[[], float] = time.perf_counter) -> Function | None:
     """μR. (θe ∧ θs) ∨ post(R), post(R) = (∃V. R ∧ ρe ∧ ρs)[V′ ↦ V]: every state some play
-    from an initial state can visit, whoever moves.  ``None`` once ``time.perf_counter()``
-    passes ``deadline`` (checked between image steps).  Computed once per game (cached)."""
+    from an initial state can visit, whoever moves.  ``None`` once ``clock()`` passes
+    ``deadline`` (checked between image steps).  Computed once per game (cached)."""
     if sym.reach is not None:
         return sym.reach
     mgr = sym.mgr
@@ -121,7 +122,7 @@ def reachable_states(sym: SymbolicGame, deadline: float | None = None) -> Functi
         post = sym.unprime(f)
         frontier = post & ~reach
         reach = reach | post
-        if deadline is not None and time.perf_counter() > deadline:
+        if deadline is not None and clock() > deadline:
             return None
     sym.reach = reach
     return reach
