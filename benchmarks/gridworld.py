@@ -79,6 +79,10 @@ VARIANTS = ("standard", "loose", "lazy", "one-corner")
 TIMEOUT_S = 75.0  # per run; `make bench` has to finish in about 15 minutes on two shared cores
 QUICK_TIMEOUT_S = 20.0
 BUDGET_S = 480.0  # the whole gridworld benchmark
+RETRY_TIMEOUT_S = 20.0
+RETRY_FACTOR = 3.0
+"""omega on a size larger than one it timed out on: timeout max(RETRY_TIMEOUT_S, RETRY_FACTOR ×
+the slowest stride run of the row)."""
 QUICK_BUDGET_S = 120.0
 # cheap, run first; ("one-corner", 8, 2) also agrees (checked once by hand) but costs minutes
 VARIANT_RUNS = [("loose", 8, 1), ("lazy", 8, 1), ("one-corner", 16, 1)]
@@ -395,8 +399,11 @@ def render(rows: list[list[Measurement]], variant_rows: list[list[Measurement]],
         "the initial states leave the shrinking Z; omega computes the whole winning region), "
         "each run in a fresh process, median of 3 when a run takes < 10 s (else 1); RSS: "
         "peak resident set of the process (interpreter and imports included); timeout "
-        f"{timeout:.0f} s per run; a solver that timed out is not run on the larger sizes of "
-        "the same k.  omega 0.4.0 runs on dd.cudd.  Ratios: omega seconds / stride seconds.",
+        f"{timeout:.0f} s per run; once omega timed out, it runs on the larger sizes of the "
+        f"same k once each with timeout max({RETRY_TIMEOUT_S:.0f} s, {RETRY_FACTOR:.0f} × the "
+        "slowest stride run of that size), enough to show which is faster.  omega 0.4.0 runs "
+        "on dd.cudd.  Ratios: omega seconds / stride seconds (a lower bound when omega timed "
+        "out).",
         "",
         "| N | k | verdict | agree | stride-oxidd s | stride-cudd s | omega s | "
         "omega/oxidd | omega/cudd | peak RSS MB oxidd / cudd / omega |",
@@ -489,14 +496,22 @@ def main(quick: bool = False, timeout: float | None = None, budget: float | None
     deadline = t0 + (budget or (QUICK_BUDGET_S if quick else BUDGET_S))
     timed_out: dict[tuple[str, int], int] = {}  # (solver, k) -> smallest N that timed out
 
-    def run(solver: str, n: int, k: int, variant: str, reps: int) -> Measurement:
+    def run(solver: str, n: int, k: int, variant: str, reps: int,
+            row: list[Measurement] | None = None) -> Measurement:
         left = deadline - time.perf_counter()
+        limit = timeout
         if variant == "standard" and (solver, k) in timed_out:
-            return Measurement(solver, n, k, variant, "skipped",
-                               error=f"timed out at N={timed_out[solver, k]}")
+            # omega timed out on a smaller N: on this one it only has to be shown slower than
+            # the stride runs of the row, so it gets a shorter timeout (one run) instead of
+            # none — "> T s" against stride's measured seconds is still a measured comparison
+            done = [m.seconds for m in row or [] if m.status == "ok" and m.seconds is not None]
+            if solver != "omega" or len(done) < len(SOLVERS) - 1:
+                return Measurement(solver, n, k, variant, "skipped",
+                                   error=f"timed out at N={timed_out[solver, k]}")
+            limit, reps = max(RETRY_TIMEOUT_S, RETRY_FACTOR * max(done)), 1
         if left < 5:
             return Measurement(solver, n, k, variant, "skipped", error="time budget spent")
-        m = measure(solver, n, k, variant, repeats=reps, timeout=min(timeout, left),
+        m = measure(solver, n, k, variant, repeats=reps, timeout=min(limit, left),
                     deadline=deadline)
         if m.status == "timeout" and variant == "standard":
             timed_out[solver, k] = n
@@ -506,7 +521,12 @@ def main(quick: bool = False, timeout: float | None = None, budget: float | None
 
     variants = QUICK_VARIANT_RUNS if quick else VARIANT_RUNS
     variant_rows = [[run(s, n, k, v, 1) for s in SOLVERS] for v, n, k in variants]
-    rows = [[run(s, n, k, "standard", repeats) for s in SOLVERS] for n, k in sizes]
+    rows: list[list[Measurement]] = []
+    for n, k in sizes:
+        row: list[Measurement] = []
+        for s in SOLVERS:  # omega last: its retry timeout depends on the stride runs
+            row.append(run(s, n, k, "standard", repeats, row))
+        rows.append(row)
     text = render(rows, variant_rows, quick, time.perf_counter() - t0, timeout)
     REPORT.parent.mkdir(parents=True, exist_ok=True)
     REPORT.write_text(text)
