@@ -8,8 +8,14 @@ import math
 import random
 
 import pytest
+from reference import action_game_direct
 from stride.compiler import ir
-from stride.compiler.abstractions.action import action_spec, lower_action_mission
+from stride.compiler.abstractions.action import ORDERING, action_spec, lower_action_mission
+from stride.compiler.abstractions.common import LoweringContext
+from stride.compiler.certify import CertificationError, certify
+from stride.compiler.emit import Provenance
+from stride.compiler.emit.build import compile_game
+from stride.compiler.machine import Machine
 from stride.dsl.check import parse_mission
 from stride.dsl.diagnostics import StrideError
 
@@ -312,3 +318,48 @@ def test_a_step_longer_than_half_the_fine_grid_is_diagnosed() -> None:
     with pytest.raises(StrideError) as err:
         action_spec(parse_mission(text, "m.stride"))
     assert "half the 6 x 6 fine grid" in err.value.diagnostics[0].message
+
+
+def projected(machine: Machine, game: ir.Game) -> Machine:
+    """``machine`` over ``game``'s variables: the crossing flags dropped (a step's flags follow
+    from its two waypoints, so no two edges of a node become alike)."""
+    names = [v.name for v in machine.variables]
+    pos = [names.index(v.name) for v in game.variables]
+    inputs = tuple(v.name for v in game.env_vars)
+    ipos = [machine.inputs.index(n) for n in inputs]
+    edges = tuple(tuple((tuple(label[i] for i in ipos), succ) for label, succ in row)
+                  for row in machine.edges)
+    for row in edges:
+        assert len({label for label, _ in row}) == len(row)
+    return Machine(game.variables, inputs, tuple(v.name for v in game.sys_vars),
+                   tuple(tuple(vals[i] for i in pos) for vals in machine.values), machine.goal,
+                   edges, machine.initial)
+
+
+CERTIFIED = (MISSION.format(n=12, cell=1.2, uturns="no uturns")
+             .replace("s1 0.21 m, s2 0.24 m, m1 0.28 m, m2 0.31 m",
+                      "s1 0.1 m, s2 0.12 m, m1 0.15 m, m2 0.18 m")
+             .replace("step_height flat 0 m", "step_height flat 0 m, up1 0.1 m"))
+"""A realizable game of the small world (shorter steps)."""
+
+
+def test_controllers_certify_against_the_direct_encoding() -> None:
+    """The compiled controller is a certified controller of the game written the direct way
+    (crossings compared x with x′, the step height checked on execution): same rules.  (The
+    chapter 3 world's, stairs and all, certifies too: see benchmarks/action_planner.py.)"""
+    m = parse_mission(CERTIFIED, "m.stride")
+    game, spec = lower_action_mission(m)
+    comp = compile_game(game, "act", Provenance(source="m.stride"), ordering=ORDERING)
+    direct = action_game_direct.lower_action(spec, LoweringContext(), "direct", None, None)
+    machine = projected(comp.machine, direct)
+    report = certify(direct, machine)
+    assert report.reachable == comp.machine.num_nodes > 100
+    # and the cross-check can fail: one step with a step height on flat ground
+    dz = [v.name for v in direct.variables].index("dz")
+    step = [v.name for v in direct.variables].index("step")
+    n = next(k for k, vals in enumerate(machine.values) if vals[step] != "stand")
+    values = list(machine.values)
+    values[n] = tuple("up1" if i == dz else v for i, v in enumerate(values[n]))
+    with pytest.raises(CertificationError):
+        certify(direct, Machine(machine.variables, machine.inputs, machine.outputs,
+                                tuple(values), machine.goal, machine.edges, machine.initial))
