@@ -22,8 +22,10 @@ first choice is dropped while it can still reach the end of the horizon.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 from stride.runtime.locomotion.keyframes import KeyframeParams
@@ -33,9 +35,13 @@ from stride.runtime.locomotion.safety import transition_safe
 
 MERGE = (0.01, 0.005, 0.005)
 """Grid (v, Δy1, Δy2) on which states of one layer count as the same."""
+LOOKAHEAD_STRIDE = 3
+"""Beyond the first step the velocities are sampled every this many v_inc (the first step,
+the one executed, is chosen at Algorithm 1's full resolution; later steps plan again)."""
 
 Keyframe = tuple[float, float]
 """(d, Δθ) of one walking step."""
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -68,9 +74,12 @@ def step_cost(p: KeyframeParams, dtheta: float, y1_c: np.ndarray, y2_c: np.ndarr
 
 def expand(p: KeyframeParams, layer: Layer, d: float, dtheta: float, first: bool) -> Layer:
     """Every safe successor of every state of ``layer`` under keyframe (d, Δθ) that keeps the
-    foot within b_safety of the waypoint."""
+    foot within b_safety of the waypoint (``first``: the executed step, all sampled
+    velocities; later steps every ``LOOKAHEAD_STRIDE``-th)."""
     w = p.omega
     vs = p.velocity_samples()
+    if not first:
+        vs = vs[::LOOKAHEAD_STRIDE]
     safe = np.asarray(transition_safe(layer.v[:, None], vs[None, :], d, dtheta,
                                       layer.y2[:, None], w, p.v_switch_max))
     rows, cols = np.nonzero(safe)
@@ -86,9 +95,7 @@ def expand(p: KeyframeParams, layer: Layer, d: float, dtheta: float, first: bool
     if not fine.any():
         return empty
     rows, cols = rows[fine], cols[fine]
-    rot = rotate_apex(layer.v[rows], layer.y1[rows], layer.y2[rows], dtheta)
-    sag = plan_sagittal(d, np.asarray(rot.v_x, dtype=float), vs[cols], w,
-                        np.asarray(rot.delta_x, dtype=float))
+    rot, sag = _take(rot, fine), _take(sag, fine)
     lat = plan_lateral(sag, rot)
     y1 = np.asarray(lat.delta_y1_n, dtype=float)
     y2 = np.asarray(lat.delta_y2_n, dtype=float)
@@ -99,17 +106,27 @@ def expand(p: KeyframeParams, layer: Layer, d: float, dtheta: float, first: bool
     return Layer(vs[cols], y1, y2, layer.cost[rows] + lam, root)
 
 
+def _take(plan: T, keep: np.ndarray) -> T:
+    """The entries ``keep`` of a plan whose array fields share one shape (scalars stay)."""
+    changes = {f.name: np.asarray(getattr(plan, f.name))[keep]
+               for f in dataclasses.fields(plan)  # type: ignore[arg-type]
+               if np.ndim(getattr(plan, f.name)) > 0}
+    return dataclasses.replace(plan, **changes)  # type: ignore[type-var]
+
+
 def prune(layer: Layer, beam: int) -> Layer:
     """Merge near-identical states (keeping the cheaper) and keep at most ``beam`` states plus
     the cheapest state of every surviving first-step velocity."""
     if not len(layer):
         return layer
-    key = np.stack([np.round(layer.v / MERGE[0]), np.round(layer.y1 / MERGE[1]),
-                    np.round(layer.y2 / MERGE[2]), layer.root.astype(float)], axis=1)
-    order = np.lexsort((layer.cost, *key.T[::-1]))
+    kv = np.round(layer.v / MERGE[0]).astype(np.int64)
+    k1 = np.clip(np.round(layer.y1 / MERGE[1]).astype(np.int64) + 2048, 0, 4095)
+    k2 = np.clip(np.round(layer.y2 / MERGE[2]).astype(np.int64) + 2048, 0, 4095)
+    key = ((kv * 4096 + k1) * 4096 + k2) * 1024 + layer.root
+    order = np.lexsort((layer.cost, key))
     k = key[order]
     first = np.ones(len(order), dtype=bool)
-    first[1:] = np.any(k[1:] != k[:-1], axis=1)
+    first[1:] = k[1:] != k[:-1]
     idx = order[first]
     idx = idx[np.argsort(layer.cost[idx], kind="stable")]
     _, per_root = np.unique(layer.root[idx], return_index=True)
