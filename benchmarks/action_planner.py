@@ -19,16 +19,30 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from stride.compiler.machine import Machine
+    from stride.dsl.check import Mission
 
 ROOT = Path(__file__).resolve().parent.parent
 MISSION = ROOT / "examples" / "ch3_pick_and_place.stride"
 THESIS_NAV, THESIS_ACT, SLUGS_ACT, SLUGS_CPU = 20_545, 21_447, 14_379, 460.0
 FIGURE = ROOT / "benchmarks" / "reports" / "action_planner_synthesis.png"
-ENCODING_NOTE = """Before the encoding change of issue #8 (crossings as the environment's wrap
-flags, the step height decided with the action: `compiler/abstractions/action/{motion,
-heights}.py`), the same two games took, measured alone on this machine: flat 142–205 s
-(solve 117 s; 13,032 nodes), stairs 951 s (solve 891 s, extract 24 s, certify 5.9 s, emit
-1.6 s; 19,992 nodes)."""
+ENCODING_NOTE = """Before issue #8's encoding (crossings as the environment's wrap flags, the step
+height decided with the action: `compiler/abstractions/action/{motion,heights}.py`), side by side in
+one process (`python -m benchmarks.action_planner --before flat|stairs`; the direct encoding
+of `tests/reference/action_game_direct.py` under the `auto` ordering, the current one under
+its declaration order; same solver, extractor, certifier and emitter; another helper's jobs
+on the second core, 00:00 UTC 2026-12-15):
+
+| game | encoding | total (wall) | CPU | solve | extract | certify | emit | nodes |
+| --- | --- | --- | --- | --- | --- | --- | --- | --- |
+| flat | before | 146.6 s | 86.5 s | 44.6 s | 93.7 s | 1.5 s | 0.7 s | 13,008 |
+| flat | after | 10.8 s | 5.9 s | 2.6 s | 5.2 s | 1.7 s | 1.0 s | 13,872 |
+| stairs | before | 804.8 s | 293.3 s | 463.5 s | 319.1 s | 2.4 s | 1.6 s | 19,364 |
+| stairs | after | 25.3 s | 15.8 s | 5.5 s | 13.2 s | 4.1 s | 2.0 s | 21,764 |
+"""
 
 
 def _flat_variant(text: str) -> str:
@@ -50,6 +64,10 @@ class Synthesis:
     certified: int
     """Machine nodes certify checked (reachable from the initial nodes); certify raises on a
     machine that breaks its game, so a measured compile is a certified one."""
+    direct: float
+    """Seconds to certify the same machine against the game written the direct way
+    (``tests/reference/action_game_direct.py``: crossings compared x with x′, the step height
+    checked on execution); certify raises if it is not a controller of that game."""
 
 
 def _compile_action(path: Path) -> Synthesis:
@@ -65,8 +83,26 @@ def _compile_action(path: Path) -> Synthesis:
     comp = compile_game(game, f"{m.name}_action", Provenance(source=path.name),
                         ordering=ORDERING)
     timings = {"lower": lowered, **comp.timings}
-    return Synthesis(time.perf_counter() - t0, time.process_time() - c0, comp.machine.num_nodes,
-                     comp.machine.num_edges, timings, comp.report.reachable)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return Synthesis(wall, cpu, comp.machine.num_nodes, comp.machine.num_edges, timings,
+                     comp.report.reachable, _certify_direct(m, comp.machine))
+
+
+def _certify_direct(m: Mission, machine: Machine) -> float:
+    import sys
+
+    from stride.compiler.abstractions.action import action_spec
+    from stride.compiler.abstractions.common import LoweringContext
+    from stride.compiler.certify import certify
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    from reference import action_game_direct
+
+    t0 = time.perf_counter()
+    direct = action_game_direct.lower_action(action_spec(m), LoweringContext(), "direct", None,
+                                             None)
+    certify(direct, action_game_direct.projected(machine, direct))
+    return time.perf_counter() - t0
 
 
 def _median_run(runs: list[Synthesis]) -> Synthesis:
@@ -74,7 +110,7 @@ def _median_run(runs: list[Synthesis]) -> Synthesis:
     ordered = sorted(runs, key=lambda r: r.wall)
     mid = ordered[len(ordered) // 2]
     return Synthesis(mid.wall, statistics.median(r.cpu for r in runs), mid.nodes, mid.edges,
-                     mid.timings, mid.certified)
+                     mid.timings, mid.certified, mid.direct)
 
 
 PHASES = ("lower", "encode", "solve", "extract", "certify", "emit")
@@ -165,7 +201,12 @@ def main(quick: bool = False) -> str:
                      f"{r.certified:,} of {r.nodes:,} | " + " | ".join(
                          f"{r.timings[k]:.1f} s" if k in r.timings else "–" for k in PHASES)
                      + " |")
-    lines += ["", f"![phases]({FIGURE.name})", "", ENCODING_NOTE]
+    lines += ["", "Every machine is also certified against the game written the direct way "
+              "(`tests/reference/action_game_direct.py`: crossings compared x with x′, the step "
+              "height checked on execution, as before issue #8): " + ", ".join(
+                  f"{label.split(',')[1].split('(')[0].strip()} in {r.direct:.1f} s"
+                  for label, r in rows) + ".", "",
+              f"![phases]({FIGURE.name})", "", ENCODING_NOTE]
     lines += ["", "## Automaton sizes", "",
               "| planner | stride | thesis | SLUGS on the authors' spec |",
               "| --- | --- | --- | --- |",
@@ -193,7 +234,44 @@ def main(quick: bool = False) -> str:
     return "\n".join(lines)
 
 
+def before_after(game: str) -> None:
+    """Compile ``game`` (flat or stairs) in both encodings, the current one first."""
+    import sys
+
+    from stride.compiler.abstractions.action import action_spec
+    from stride.compiler.abstractions.common import LoweringContext
+    from stride.compiler.emit import Provenance
+    from stride.compiler.emit.build import compile_game
+    from stride.dsl.check import parse_mission
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    from reference import action_game_direct
+
+    text = MISSION.read_text()
+    if game == "flat":
+        text = _flat_variant(text)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / f"ch3_{game}.stride"
+        path.write_text(text)
+        r = _compile_action(path)
+        print(f"{game} after: {r.wall:.1f} s wall, {r.cpu:.1f} s CPU, {r.nodes:,} nodes, "
+              + ", ".join(f"{k} {v:.1f} s" for k, v in r.timings.items()), flush=True)
+        m = parse_mission(text, str(path))
+        t0, c0 = time.perf_counter(), time.process_time()
+        direct = action_game_direct.lower_action(action_spec(m), LoweringContext(), "direct",
+                                                 None, None)
+        comp = compile_game(direct, "direct", Provenance(source=path.name))
+        print(f"{game} before: {time.perf_counter() - t0:.1f} s wall, "
+              f"{time.process_time() - c0:.1f} s CPU, {comp.machine.num_nodes:,} nodes, "
+              + ", ".join(f"{k} {v:.1f} s" for k, v in comp.timings.items()), flush=True)
+
+
 if __name__ == "__main__":
+    import sys
+
+    if len(sys.argv) == 3 and sys.argv[1] == "--before":
+        before_after(sys.argv[2])
+        raise SystemExit(0)
     out = main(quick=False)
     (ROOT / "benchmarks" / "reports" / "action_planner.md").write_text(out, encoding="utf-8")
     print(out)

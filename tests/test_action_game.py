@@ -320,22 +320,6 @@ def test_a_step_longer_than_half_the_fine_grid_is_diagnosed() -> None:
     assert "half the 6 x 6 fine grid" in err.value.diagnostics[0].message
 
 
-def projected(machine: Machine, game: ir.Game) -> Machine:
-    """``machine`` over ``game``'s variables: the crossing flags dropped (a step's flags follow
-    from its two waypoints, so no two edges of a node become alike)."""
-    names = [v.name for v in machine.variables]
-    pos = [names.index(v.name) for v in game.variables]
-    inputs = tuple(v.name for v in game.env_vars)
-    ipos = [machine.inputs.index(n) for n in inputs]
-    edges = tuple(tuple((tuple(label[i] for i in ipos), succ) for label, succ in row)
-                  for row in machine.edges)
-    for row in edges:
-        assert len({label for label, _ in row}) == len(row)
-    return Machine(game.variables, inputs, tuple(v.name for v in game.sys_vars),
-                   tuple(tuple(vals[i] for i in pos) for vals in machine.values), machine.goal,
-                   edges, machine.initial)
-
-
 CERTIFIED = (MISSION.format(n=12, cell=1.2, uturns="no uturns")
              .replace("s1 0.21 m, s2 0.24 m, m1 0.28 m, m2 0.31 m",
                       "s1 0.1 m, s2 0.12 m, m1 0.15 m, m2 0.18 m")
@@ -351,7 +335,7 @@ def test_controllers_certify_against_the_direct_encoding() -> None:
     game, spec = lower_action_mission(m)
     comp = compile_game(game, "act", Provenance(source="m.stride"), ordering=ORDERING)
     direct = action_game_direct.lower_action(spec, LoweringContext(), "direct", None, None)
-    machine = projected(comp.machine, direct)
+    machine = action_game_direct.projected(comp.machine, direct)
     report = certify(direct, machine)
     assert report.reachable == comp.machine.num_nodes > 100
     # and the cross-check can fail: one step with a step height on flat ground

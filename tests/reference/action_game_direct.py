@@ -23,6 +23,7 @@ from stride.compiler.abstractions.action.lower import REQUESTS, STANCE, ActionSp
 from stride.compiler.abstractions.action.motion import LATERAL, OUTCOMES, T_ND
 from stride.compiler.abstractions.action.terrain import FLAT
 from stride.compiler.abstractions.common import LoweringContext
+from stride.compiler.machine import Machine
 from stride.dsl.diagnostics import Span
 from stride.dsl.world import runs
 
@@ -282,3 +283,19 @@ def _step_heights(ctx: LoweringContext, spec: ActionSpec, span: Span | None, mov
             cases.append(ir.Not(ns))
         ctx.sys_safety(ir.Implies(ir.And((moving, ir.eq("dz", hname))), ir.conj(cases)), span,
                        f"step height {hname} ({mm} mm) only where the fine terrain rises by it")
+
+
+def projected(machine: Machine, game: ir.Game) -> Machine:
+    """``machine`` over ``game``'s variables: the crossing flags dropped (a step's flags follow
+    from its two waypoints, so no two edges of a node become alike)."""
+    names = [v.name for v in machine.variables]
+    pos = [names.index(v.name) for v in game.variables]
+    inputs = tuple(v.name for v in game.env_vars)
+    ipos = [machine.inputs.index(n) for n in inputs]
+    edges = tuple(tuple((tuple(label[i] for i in ipos), succ) for label, succ in row)
+                  for row in machine.edges)
+    for row in edges:
+        assert len({label for label, _ in row}) == len(row)
+    return Machine(game.variables, inputs, tuple(v.name for v in game.sys_vars),
+                   tuple(tuple(vals[i] for i in pos) for vals in machine.values), machine.goal,
+                   edges, machine.initial)
