@@ -162,19 +162,20 @@ def encode_ordered(
     *,
     reordering: bool | None = None,
     progress: Progress | None = None,
+    early: SiftSearch | None = None,
 ) -> SymbolicGame:
     """Encode under an ordering heuristic: a static one, ``sift`` (CUDD's sifting finds the
     order) or ``auto`` (static interleaved; when its relations are not tiny, also the sifted
-    order, keeping whichever runs the solver's first steps faster)."""
+    order, keeping whichever runs the solver's first steps faster).  ``early``: a sifting
+    search the caller started already (see :func:`early_sift_search`)."""
     if ordering == "sift":
         levels = sifted_levels(game, seconds_hint=progress)
         return encode(game, mgr, levels=levels, progress=progress)
     if ordering != "auto":
         return encode(game, mgr, ordering=ordering, progress=progress)
     may_sift = not (mgr.name == "cudd" and reordering is not False)
-    early: SiftSearch | None = None
-    if may_sift and len(game.env_safety) + len(game.sys_safety) >= EARLY_SIFT_CONJUNCTS:
-        early = SiftSearch(game, SIFT_SECONDS)
+    if early is None:
+        early = early_sift_search(game, mgr.name, reordering)
     try:
         sym = encode(game, mgr, ordering="interleave", progress=progress)
     except BaseException:
@@ -194,7 +195,9 @@ def encode_ordered(
     # smaller and ten times slower): race both orders on the solver's own first steps, in CPU
     # seconds (wall clock depends on the load).  The static probe runs while the child sifts.
     try:
-        static_s = probe_seconds(sym)
+        # bounded: an order whose first steps take longer than the search for another one
+        # loses to a found one (the two-obstacle belief game's static probe: ~50 CPU s)
+        static_s = probe_seconds(sym, budget=STATIC_PROBE_SECONDS)
     except BaseException:
         search.cancel()
         raise
@@ -214,6 +217,10 @@ def encode_ordered(
     return sifted if sifted_s * SIFT_MARGIN < static_s else sym
 
 
+STATIC_PROBE_SECONDS = 2 * SIFT_SECONDS
+"""``auto`` ordering: the CPU seconds the static order's probe may take (infinite beyond)."""
+
+
 SIFT_MARGIN = 1.25
 """``auto`` ordering keeps the sifted order only when its probe is this many times faster than
 the static order's: near ties (where CPU-time noise could decide) go to the static order."""
@@ -221,6 +228,26 @@ the static order's: near ties (where CPU-time noise could decide) go to the stat
 
 PROBE_STEPS = 3
 """Fixpoint steps of the order race in :func:`encode_ordered`."""
+
+
+def early_sift_search(game: Game, backend: str, reordering: bool | None) -> SiftSearch | None:
+    """The ``auto`` order's sifting search, started now when the game is one that starts it
+    before the static encoding (:data:`EARLY_SIFT_CONJUNCTS`).  :func:`check` calls this before
+    it creates its BDD manager, so the child is forked before OxiDD starts any thread."""
+    if backend == "cudd" and reordering is not False:
+        return None
+    if len(game.env_safety) + len(game.sys_safety) < EARLY_SIFT_CONJUNCTS:
+        return None
+    return SiftSearch(game, SIFT_SECONDS)
+
+
+AUTO_CUDD_REORDERING = False
+"""``auto`` ordering on cudd with reordering left unspecified: dynamic reordering off (the order
+race picks the order, as on oxidd).  Measured on the thesis specs (CPU s): action planner 72
+with reordering from the static order, 16.5 without; two-obstacle navigation > 51 (no verdict
+in 100 s) against 22.6; one-obstacle navigation 14.9 against 15.1.  Dynamic reordering stays
+for ``reordering=True`` and for the oxidd → cudd fallback.  (Grid worlds with two obstacles are
+about twice as slow without it: 16 → 32 CPU s at N = 12.)"""
 
 
 def probe_seconds(sym: SymbolicGame, steps: int = PROBE_STEPS,
@@ -297,9 +324,18 @@ def _check(
     verdict_only: bool = False,
 ) -> CheckResult:
     timings: dict[str, float] = {}
-    mgr = make_manager(backend, reordering=reordering)
+    if backend == "cudd" and reordering is None and ordering == "auto":
+        reordering = AUTO_CUDD_REORDERING
     t0 = time.perf_counter()
-    sym = encode_ordered(game, mgr, ordering, reordering=reordering, progress=progress)
+    early = early_sift_search(game, backend, reordering) if ordering == "auto" else None
+    try:
+        mgr = make_manager(backend, reordering=reordering)
+    except BaseException:
+        if early is not None:
+            early.cancel()
+        raise
+    sym = encode_ordered(game, mgr, ordering, reordering=reordering, progress=progress,
+                         early=early)
     timings["encode"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     solution = solve(sym, init=init, progress=progress, strategy=strategy, reachable=reachable,
