@@ -166,6 +166,9 @@ class KeyframesDecl:
     name: Name
     span: Span
     entries: tuple[KeyframeEntry, ...] = ()
+    turn_start: Name | None = None
+    """``turn_start away|both``: which first steps of a turn the action planner may take
+    (eqs. 3.1–3.2; ``away`` forbids a turn toward the stance foot at a cardinal heading)."""
 
 
 @dataclass(frozen=True)

@@ -11,13 +11,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from stride.dsl import ast
-from stride.dsl.diagnostics import Diagnostic, DiagnosticBag, Note, Span, StrideError
+from stride.dsl.diagnostics import Diagnostic, DiagnosticBag, Note, Span, StrideError, warn
 from stride.dsl.reader import read
 from stride.dsl.syntax import Formula, parse_syntax
 from stride.dsl.units import UNITS, units_of
 from stride.dsl.world import DEFAULT_LEGEND, KINDS, Cell, Grid
+
+if TYPE_CHECKING:
+    from stride.runtime.locomotion.library import LibraryReport
 
 HEADINGS = ("north", "east", "south", "west")
 AGENT_KINDS = ("biped", "quadcopter", "wheeled", "ground")
@@ -382,8 +386,11 @@ class Checker:
                 continue
             kwargs: dict[str, object] = dict(scalars)
             kwargs.update({k: tuple(v) for k, v in lists.items()})
+            if kd.turn_start is not None:
+                kwargs["turn_start"] = kd.turn_start.text
             lib = KeyframeLibrary(name=kd.name.text, **kwargs)  # type: ignore[arg-type]
             report = verify_library(lib)
+            self._turn_starts(kd, report)
             reported: set[tuple[str, int | None]] = set()
             for issue in report.issues:
                 if (issue.field, issue.index) in reported:  # one error per keyframe value
@@ -404,6 +411,27 @@ class Checker:
                     hint = f"the bound holds for {given}; {hint}" if given else hint
                 self.bag.error(message, span or kd.name.span, hint=hint)
             m.keyframes[kd.name.text] = report
+
+    @staticmethod
+    def _turn_starts(kd: ast.KeyframesDecl, report: LibraryReport) -> None:
+        """Warn when the library's turning sequences (§3.3, ``LibraryReport.turns``) cannot be
+        walked from a start the action planner may take."""
+        toward = [t for t in report.turns if not t.toward]
+        away = [t for t in report.turns if not t.away]
+        where = kd.turn_start.span if kd.turn_start is not None else kd.name.span
+        if toward and (kd.turn_start is None or kd.turn_start.text != "away"):
+            degs = ", ".join(f"{math.degrees(t.delta_theta):g}°" for t in toward)
+            warn(f"keyframes '{kd.name.text}': a turn toward the stance foot (eq. 3.2, heading "
+                 f"change {degs}) cannot be walked within b_safety from any standing start "
+                 "(thesis §3.3)", where,
+                 hint="add 'turn_start away' to the keyframes block so the action planner "
+                      "starts every turn away from the stance foot (eq. 3.1)")
+        if away:
+            degs = ", ".join(f"{math.degrees(t.delta_theta):g}°" for t in away)
+            warn(f"keyframes '{kd.name.text}': a turn away from the stance foot (eq. 3.1, "
+                 f"heading change {degs}) cannot be walked within b_safety from any standing "
+                 "start (thesis §3.3)", where,
+                 hint="use shorter step lengths or a smaller heading change")
 
     def _obstacle(self, m: Mission, od: ast.ObstacleDecl) -> None:
         if od.start is None:

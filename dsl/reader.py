@@ -513,7 +513,8 @@ class Reader:
         name = cur.word("the keyframe library's name")
         cur.done()
         entries: list[ast.KeyframeEntry] = []
-        valid = (*self._SCALARS, "v_apex", *self._LISTS, "lateral", "cost")
+        turn_start: list[ast.Name] = []
+        valid = (*self._SCALARS, "v_apex", *self._LISTS, "lateral", "cost", "turn_start")
         for node in self._block(stmt, "keyframe parameters (thesis Table 3.2)"):
             if isinstance(node, Formula):
                 self._formula_not_allowed(node, "a keyframes block")
@@ -543,6 +544,8 @@ class Reader:
                                                          n.span.merge(q.span)))
                         if not c.optional_punct("COMMA"):
                             break
+                elif kw == "turn_start":
+                    turn_start.append(c.keyword("away", "both"))
                 elif kw in ("lateral", "cost"):
                     steering = False
                     while True:
@@ -563,7 +566,11 @@ class Reader:
                 c.done()
 
             self._guard(one)
-        self.mission.keyframes.append(ast.KeyframesDecl(name, stmt.span, tuple(entries)))
+        if len(turn_start) > 1:
+            self.bag.error("turn_start is given twice", turn_start[1].span,
+                           notes=[Note("first given here", turn_start[0].span)])
+        self.mission.keyframes.append(ast.KeyframesDecl(
+            name, stmt.span, tuple(entries), turn_start[0] if turn_start else None))
 
     # -- raw games --------------------------------------------------------------------------
     def _game(self, stmt: Statement) -> None:

@@ -55,6 +55,9 @@ class KeyframeLibrary:
     v_switch_max: float | None = None
     omega: float | None = None
     g: float = G
+    turn_start: str = "both"
+    """``"away"``: the action planner starts every turn at a cardinal heading away from the
+    stance foot (eq. 3.1 only); ``"both"``: either start, as eqs. 3.1–3.2."""
 
     def resolved_omega(self) -> float:
         return self.omega if self.omega is not None else omega_from_h_apex(self.h_apex, self.g)

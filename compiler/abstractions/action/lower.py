@@ -107,6 +107,9 @@ class ActionSpec:
     """Initial (x, y, heading)."""
     start_side: str
     start_terrain: str
+    turn_start: str = "both"
+    """``away``: a turn at a cardinal heading never starts toward the stance foot (the
+    keyframes block's ``turn_start away``); ``both``: eqs. 3.1–3.2 as written."""
 
     @property
     def none_turn(self) -> str:
@@ -333,10 +336,15 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
                                   ir.eq("step", spec.outward, True)), span,
                        f"eq. 3.1: a turn {tname} away from the stance foot starts with "
                        f"{spec.outward}")
-        ctx.sys_safety(ir.Implies(ir.And((first, ir.eq("stance", inward_stance, True))),
-                                  ir.eq("step", spec.inward, True)), span,
-                       f"eq. 3.2: a turn {tname} toward the stance foot starts with "
-                       f"{spec.inward}")
+        if spec.turn_start == "away":
+            ctx.sys_safety(ir.Not(ir.And((first, ir.eq("stance", inward_stance, True)))), span,
+                           f"turn_start away: a turn {tname} never starts toward the stance "
+                           "foot")
+        else:
+            ctx.sys_safety(ir.Implies(ir.And((first, ir.eq("stance", inward_stance, True))),
+                                      ir.eq("step", spec.inward, True)), span,
+                           f"eq. 3.2: a turn {tname} toward the stance foot starts with "
+                           f"{spec.inward}")
     ctx.sys_safety(ir.Implies(ir.Not(cardinal_next), ir.Not(ir.eq("turn", spec.none_turn))), span,
                    "a heading between the cardinal ones is only reached by turning")
     # the library's transition table (§3.3)
