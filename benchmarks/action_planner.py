@@ -123,7 +123,7 @@ def _figure(rows: list[tuple[str, Synthesis]], out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7.5, 2.2 + 0.5 * len(rows)))
+    fig, ax = plt.subplots(figsize=(8.0, 2.4 + 0.5 * len(rows)))
     for i, (_, r) in enumerate(rows):
         left = 0.0
         for k, phase in enumerate(PHASES):
@@ -132,11 +132,12 @@ def _figure(rows: list[tuple[str, Synthesis]], out: Path) -> None:
             left += w
         ax.text(left + 0.2, i, f"{r.wall:.1f} s, {r.nodes:,} nodes", va="center", fontsize=8)
     ax.axvline(20.0, color="k", ls="--", lw=1)
-    ax.text(20.2, len(rows) - 0.6, "target 20 s", fontsize=8)
+    ax.text(20.2, -0.45, "target 20 s", fontsize=8)
+    ax.set_xlim(0, 1.45 * max(20.0, *(r.wall for _, r in rows)))
     ax.set_yticks(range(len(rows)), [label for label, _ in rows], fontsize=8)
     ax.set_xlabel("wall seconds (median run)")
     ax.set_title("Action planner: lower → encode → solve → extract → certify → emit", fontsize=9)
-    ax.legend(fontsize=7, ncol=6, loc="lower right")
+    ax.legend(fontsize=7, ncol=6, loc="upper center", bbox_to_anchor=(0.5, -0.28), frameon=False)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
