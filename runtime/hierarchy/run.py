@@ -60,6 +60,8 @@ class StepRecord:
     lateral: str
     req: str
     violations: list[str]
+    reach: float = 0.0
+    """Foot-to-waypoint distance |Δy1,n + Δy2,n| of a walking step (Definition 2.1.3)."""
 
 
 @dataclass
@@ -288,7 +290,7 @@ class Hierarchy:
                 log.com.append(res.com)
                 log.feet.append((res.t0 + res.duration, res.stance_side, *res.foot))
                 rec = StepRecord(k, walker.t, kind, dict(act_out), cell, (x, y, h, stance), t_nd,
-                                 lateral, req, violations)
+                                 lateral, req, violations, res.reach)
                 log.records.append(rec)
                 log.violations += [f"step {k}: {v}" for v in violations]
                 try:

@@ -39,6 +39,14 @@ LOOKAHEAD_STRIDE = 3
 """Beyond the first step the velocities are sampled every this many v_inc (the first step,
 the one executed, is chosen at Algorithm 1's full resolution; later steps plan again)."""
 
+TERMINAL_WEIGHT = 10.0
+"""Weight of the terminal cost: how far the last planned apex's foot-to-waypoint distance
+|Δy1 + Δy2| is from the periodic |Δy1,d + Δy2,d|.  λ alone lets a plan drift sideways within
+b_safety over the horizon (mixed step lengths on straight runs) until no velocity keeps
+b_safety; the terminal cost prefers plans that end re-centred.  10 was the best of 0, 3, 6,
+10, 15, 30 on the chapter 3 mission's three paths (steps beyond b_safety 83 → 40, violations
+12 → 0); it only ranks plans that pass every check."""
+
 Keyframe = tuple[float, float]
 """(d, Δθ) of one walking step."""
 T = TypeVar("T")
@@ -170,7 +178,9 @@ def plan(p: KeyframeParams, keyframes: Sequence[Keyframe], v_c: float, dy1_c: fl
             break
         layer, depth = nxt, i + 1
         last = {}
-        for r, c in zip(layer.root.tolist(), layer.cost.tolist(), strict=True):
+        reach = np.abs(layer.y1 + layer.y2)
+        total = layer.cost + TERMINAL_WEIGHT * np.abs(reach - (p.delta_y1_d + p.delta_y2_d))
+        for r, c in zip(layer.root.tolist(), total.tolist(), strict=True):
             v = float(vs[r])
             last[v] = min(c, last.get(v, np.inf))
     return HorizonPlan(len(keyframes), depth, last)

@@ -85,6 +85,7 @@ def _require_biped(path: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     from stride.runtime.hierarchy import RunConfig, planners
     from stride.runtime.hierarchy import run as run_hierarchy
+    from stride.runtime.hierarchy.analysis import breakdown, merged
     from stride.runtime.hierarchy.plot import figure
 
     if args.paths < 1 or args.steps < 1:
@@ -114,9 +115,9 @@ def run(args: argparse.Namespace) -> int:
     for k in range(args.paths):
         seed = args.seed + k
         cfg = RunConfig(steps=args.steps, seed=seed, push_rate=args.push_rate)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         log = run_hierarchy(p, cfg, None if args.quiet else _bar(f"path {k + 1}"))  # type: ignore[arg-type]
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         logs.append(log)
         rows.append({"path": k + 1, "seed": seed, "steps": log.steps, "turns": log.turns,
                      "waypoint_corrections": log.corrections, "pushes": log.pushes,
@@ -126,7 +127,9 @@ def run(args: argparse.Namespace) -> int:
                      "max_foot_to_waypoint_m": round(log.max_reach, 3),
                      "steps_over_b_safety": log.over_b_safety})
         timings.append({"path": k + 1, "wall_seconds": round(wall, 3),
-                        "steps_per_second": round(log.steps / max(wall, 1e-9), 1)})
+                        "cpu_seconds": round(cpu, 3),
+                        "steps_per_second": round(log.steps / max(wall, 1e-9), 1),
+                        "steps_per_cpu_second": round(log.steps / max(cpu, 1e-9), 1)})
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "simulate.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
@@ -141,11 +144,19 @@ def run(args: argparse.Namespace) -> int:
     # wall times vary run to run: kept apart, so the log itself is byte-identical
     (out / "timings.json").write_text(json.dumps(timings, indent=2) + "\n", encoding="utf-8")
     pic = figure(p.mission, logs, out / "figure_3_4a.png")
-    print("path  steps  turns  waypoint corrections  collisions  violations  steps/s")
+    lib = p.mission.keyframes[p.mission.agents[0].keyframes or ""].library  # type: ignore[attr-defined]
+    where = merged([breakdown(lg, lib.b_safety) for lg in logs])
+    (out / "safety.txt").write_text(
+        f"walking steps beyond b_safety = {lib.b_safety:g} m or with a violation, "
+        f"{len(logs)} paths (runtime/hierarchy/analysis.py)\n{where.table()}\n",
+        encoding="utf-8")
+    print("path  steps  turns  waypoint corrections  collisions  violations  > b_safety"
+          "  steps/s  steps/CPU s")
     for r, tm in zip(rows, timings, strict=True):
         print(f"{r['path']:>4}  {r['steps']:>5}  {r['turns']:>5}  {r['waypoint_corrections']:>20}"
-              f"  {r['collisions']:>10}  {r['violations']:>10}  {tm['steps_per_second']:>7}")
-    print(f"wrote {out / 'simulate.csv'}, {out / 'simulate.json'}, {pic}")
+              f"  {r['collisions']:>10}  {r['violations']:>10}  {r['steps_over_b_safety']:>10}"
+              f"  {tm['steps_per_second']:>7}  {tm['steps_per_cpu_second']:>11}")
+    print(f"wrote {out / 'simulate.csv'}, {out / 'simulate.json'}, {out / 'safety.txt'}, {pic}")
     if args.render:
         from stride.runtime.hierarchy.scene import scene_frames
         from stride.runtime.robots.playback import play
