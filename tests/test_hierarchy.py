@@ -4,8 +4,9 @@ synthesised layers must hold on every path: no coarse collision (robot and obsta
 a cell), every crossing is the one the navigation planner asked for and lands where it says,
 the action planner's assumptions are never broken (every outcome the middle level reports is
 one the game models).  The continuous layer's own checks (CoM clearance, Definition 2.1.3,
-Theorems 2.1.1-2.1.2 per step) are reported by the run and by `stride simulate`; they are not
-all met yet by the keyframe decision maker in turns, so they are measured, not asserted here."""
+Theorems 2.1.1-2.1.2 per step) are reported by the run and by `stride simulate`; on this world
+they hold for every unpushed run (asserted below); with pushes a recovery step can still end
+beyond b_safety, so those runs assert the synthesised layers' guarantees only."""
 
 from __future__ import annotations
 
@@ -74,6 +75,20 @@ def test_hierarchy_runs_are_collision_free(compiled, seed: int, push: float) -> 
     assert structural == []
     assert log.navigation_steps > 5
     assert log.turns > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_every_step_of_an_unpushed_run_is_inside_the_safety_criteria(compiled, seed: int
+                                                                      ) -> None:
+    """Without pushes every walking step of the small world keeps its foot within b_safety
+    of the waypoint (Definition 2.1.3) and passes Theorems 2.1.1-2.1.2; no CoM collision."""
+    log = run(compiled, RunConfig(steps=80, seed=seed, push_rate=0.0))
+    assert log.steps == 80 and log.turns > 0
+    assert log.over_b_safety == 0
+    assert log.max_reach <= compiled.mission.keyframes["kf"].library.b_safety
+    assert log.violations == [] and log.collisions == [] and log.coarse_collisions == []
+    assert log.ok
 
 
 @pytest.mark.slow

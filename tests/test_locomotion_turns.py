@@ -20,7 +20,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 from stride.runtime.hierarchy.choice import choose
 from stride.runtime.locomotion.keyframes import TABLE_3_2
 from stride.runtime.locomotion.lateral import LateralPlan, RotatedApex, plan_lateral, rotate_apex
@@ -76,12 +75,12 @@ def test_turn_away_from_stance_foot_and_fast_turn_toward_it_keep_b_safety() -> N
     assert np.abs(np.asarray(fast.delta_y1_n) + np.asarray(fast.delta_y2_n)).min() < P.b_safety
 
 
-@pytest.mark.xfail(strict=True, reason="open, and not a decision-maker bug: no velocity plan "
-                   "over the turn keeps b_safety when its first step goes toward the stance foot "
-                   "(horizon.plan from every state straight walking reaches, see "
-                   "test_locomotion_horizon); the authors' action spec forbids such turn starts "
-                   "at cardinal headings - the action game must too (eq. 3.2)")
-def test_first_turn_step_toward_stance_foot_after_straight_walking_keeps_b_safety() -> None:
+def test_first_turn_step_toward_stance_foot_after_straight_walking_leaves_b_safety() -> None:
+    """Was a strict xfail ("keeps b_safety"); the property itself, asserted: no velocity plan
+    over the turn keeps b_safety when its first step goes toward the stance foot (horizon.plan
+    from every state straight walking reaches, see test_locomotion_horizon), which is why a
+    mission with Table 3.2's values says ``turn_start away`` (the action game then never
+    commands this start; tests/test_locomotion_turn_start.py)."""
     # the walker's start: standing, left stance foot, then straight medium steps, then a left
     # turn whose first step (eq. 3.2: toward the stance foot) is small2
     v, dy1, dy2 = P.v_apex_min, -P.delta_y1_d, -P.delta_y2_d
@@ -91,4 +90,4 @@ def test_first_turn_step_toward_stance_foot_after_straight_walking_keeps_b_safet
         v, dy1, dy2 = c.v_apex_n, c.delta_y1_n, c.delta_y2_n
     assert dy2 < 0.0  # on the left foot again
     c = choose(P, 0.28, v, dy1, dy2, TURN)
-    assert c is not None and abs(c.delta_y1_n + c.delta_y2_n) <= P.b_safety
+    assert c is None or abs(c.delta_y1_n + c.delta_y2_n) > P.b_safety
