@@ -197,10 +197,14 @@ def main(quick: bool) -> str:
 
         ratio = synthesis(joint) / synthesis(indiv)
         e2e_ratio = s / float(indiv["seconds"])  # type: ignore[arg-type]
+        solve_ratio = float(joint["timings"]["solve"]) / float(  # type: ignore[index]
+            indiv["timings"]["solve"])  # type: ignore[index]
         lines.append(f"- joint / individual synthesis time (encode + solve, strategy recorded): "
-                     f"{synthesis(joint):.1f} s / {synthesis(indiv):.1f} s = {ratio:.0%}; end to "
-                     f"end {e2e_ratio:.0%} (thesis: {THESIS_JOINT_RATIO:.0%}, not reproduced "
-                     f"when above it)")
+                     f"{synthesis(joint):.1f} s / {synthesis(indiv):.1f} s = {ratio:.0%}; the "
+                     f"solve alone {solve_ratio:.0%}; end to end {e2e_ratio:.0%} (thesis: "
+                     f"{THESIS_JOINT_RATIO:.0%}; reproduced only where at or below it).  The "
+                     "encode phase includes the order race, whose static-order probe is most of "
+                     "it on these games")
     else:
         lines.append("- two-obstacle figures: not measured in --quick mode (minutes each)")
     lines += ["", "## Measurements", "", "| game | seconds (median) | realizable | repeats |",
