@@ -78,9 +78,9 @@ QUICK_SIZES = [(8, 1), (16, 1), (32, 1), (8, 2)]
 VARIANTS = ("standard", "loose", "lazy", "one-corner")
 TIMEOUT_S = 75.0  # per run; `make bench` has to finish in about 15 minutes on two shared cores
 QUICK_TIMEOUT_S = 20.0
-BUDGET_S = 480.0  # the whole gridworld benchmark
+BUDGET_S = 560.0  # the whole gridworld benchmark
 RETRY_TIMEOUT_S = 20.0
-RETRY_FACTOR = 3.0
+RETRY_FACTOR = 1.5
 """omega on a size larger than one it timed out on: timeout max(RETRY_TIMEOUT_S, RETRY_FACTOR ×
 the slowest stride run of the row)."""
 QUICK_BUDGET_S = 120.0
@@ -400,8 +400,9 @@ def render(rows: list[list[Measurement]], variant_rows: list[list[Measurement]],
         "each run in a fresh process, median of 3 when a run takes < 10 s (else 1); RSS: "
         "peak resident set of the process (interpreter and imports included); timeout "
         f"{timeout:.0f} s per run; once omega timed out, it runs on the larger sizes of the "
-        f"same k once each with timeout max({RETRY_TIMEOUT_S:.0f} s, {RETRY_FACTOR:.0f} × the "
-        "slowest stride run of that size), enough to show which is faster.  omega 0.4.0 runs "
+        f"same k once each with timeout max({RETRY_TIMEOUT_S:.0f} s, {RETRY_FACTOR:g} × the "
+        "slowest stride run that finished at that size), enough to show which is faster.  "
+        "omega 0.4.0 runs "
         "on dd.cudd.  Ratios: omega seconds / stride seconds (a lower bound when omega timed "
         "out).",
         "",
@@ -466,7 +467,10 @@ def targets(rows: list[list[Measurement]], variant_rows: list[list[Measurement]]
             om = next(m for m in r if m.solver == "omega")
             where = f"N={s.n} k={s.k}"
             if s.status == "ok" and om.status == "timeout":
-                continue  # omega > timeout ≥ stride
+                if s.seconds is not None and s.seconds < om.timeout:
+                    continue  # omega > its timeout > stride
+                unknown.append(where)
+                continue
             if s.status == "ok" and om.status == "ok":
                 if om.seconds is not None and s.seconds is not None and om.seconds <= s.seconds:
                     slower.append(where)
@@ -474,7 +478,8 @@ def targets(rows: list[list[Measurement]], variant_rows: list[list[Measurement]]
             unknown.append(where)
         verdict = "met" if not slower and not unknown else "NOT met" if slower else "not shown"
         detail = ([f"slower at {', '.join(slower)}"] if slower else []) + (
-            [f"not compared at {', '.join(unknown)} (timeouts)"] if unknown else [])
+            [f"not compared at {', '.join(unknown)} (timeouts shorter than stride's run)"]
+            if unknown else [])
         out.append(f"- {backend} faster than omega on every size: {verdict}"
                    + (f" ({'; '.join(detail)})" if detail else ""))
     peak = max((m.rss_mb for m in all_ms if m.rss_mb is not None and m.solver != "omega"),
@@ -505,7 +510,7 @@ def main(quick: bool = False, timeout: float | None = None, budget: float | None
             # the stride runs of the row, so it gets a shorter timeout (one run) instead of
             # none — "> T s" against stride's measured seconds is still a measured comparison
             done = [m.seconds for m in row or [] if m.status == "ok" and m.seconds is not None]
-            if solver != "omega" or len(done) < len(SOLVERS) - 1:
+            if solver != "omega" or not done:
                 return Measurement(solver, n, k, variant, "skipped",
                                    error=f"timed out at N={timed_out[solver, k]}")
             limit, reps = max(RETRY_TIMEOUT_S, RETRY_FACTOR * max(done)), 1
