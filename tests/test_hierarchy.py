@@ -141,8 +141,7 @@ def test_preview_is_what_the_action_planner_then_commands(compiled) -> None:
                                   "prev": spec.start_side}
         if "terrain" in {v.name for v in info.inputs}:
             cur["terrain"] = spec.start_terrain
-        flags = getattr(spec, "with_crossings", None)
-        cur = dict(flags(None, cur)) if flags else cur
+        cur = spec.with_crossings(None, cur)
         out = ctrl.init(cur)
         cur["req"] = req
         actions: list[tuple[float, float] | None] = []  # None: standing

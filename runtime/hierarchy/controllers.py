@@ -100,7 +100,8 @@ def _fresh(json_path: Path, digest: str) -> bool:
 
 def machine_of(info: ControllerInfo, game: Game) -> Machine | None:
     """The emitted table read back as a :class:`Machine` over ``game``'s variables, or None
-    when its variables (names, owners, domain sizes) are not the game's."""
+    when its variables (names, owners) are not the game's; every value is then checked
+    against the game's domains when the columns are read."""
     by_name = {v.name: v for v in info.variables}
     if sorted(by_name) != sorted(v.name for v in game.variables):
         return None

@@ -188,9 +188,8 @@ class Hierarchy:
                                     "t_nd": t_nd, "lateral": lateral, "req": req, "prev": prev}
             if staired:
                 d["terrain"] = terrain
-            # the crossing flags, where the action game has them, follow from the last inputs
-            flags = getattr(spec, "with_crossings", None)
-            return dict(flags(given[-1] if given else None, d)) if flags else d
+            # the crossing flags follow from the inputs last given
+            return spec.with_crossings(given[-1] if given else None, d)
 
         # the inputs last given to the action planner (the state its current node is in)
         given: list[dict[str, object]] = []

@@ -33,7 +33,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--reuse", action="store_true",
                    help="keep cached planners even when the mission or the compiler changed, "
                         "provided each still certifies against the game the current lowering "
-                        "builds (checked here, a few seconds); otherwise resynthesise")
+                        "builds (checked here, a few seconds); otherwise resynthesise. The "
+                        "run then uses whichever certified controller the cache holds, so its "
+                        "outputs may differ from a fresh compile's")
     p.add_argument("--paths", type=int, default=3, help="obstacle paths (runs), default 3")
     p.add_argument("--steps", type=int, default=200, help="high-level actions per run")
     p.add_argument("--seed", type=int, default=0, help="seed of the first path")

@@ -201,7 +201,8 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     fine = spec.fine
     staired = len(spec.terrain.profiles) > 1
     # symbol order is code order, and strategy extraction answers with the least code: among
-    # the moves the strategy allows, no turn before a turn, the longest step first
+    # the moves the strategy allows, no turn before a turn, standing and then the shortest
+    # step first (the library's steps are listed shortest first)
     step_names = ("stand", *(n for n, _ in spec.steps))
     turn_names = (spec.none_turn, *(n for n, dh, _ in spec.turns if dh != 0))
     height_names = tuple(n for n, _ in spec.heights)
