@@ -12,10 +12,15 @@ never built.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 from stride.compiler.bdd.protocol import Function, Manager, VarSet
+
+
+class OutOfTime(Exception):
+    """A relational product passed its deadline (see :meth:`Clusters.exists_and`)."""
 
 
 @dataclass
@@ -80,12 +85,16 @@ class Clusters:
             self._supports = [self.mgr.support(p) for p in self.parts]
         return self._supports
 
-    def exists_and(self, target: Function) -> Function:
-        """∃Q. (ρ ∧ target) by early quantification."""
+    def exists_and(self, target: Function, deadline: float | None = None) -> Function:
+        """∃Q. (ρ ∧ target) by early quantification.  With ``deadline`` (a
+        :func:`time.process_time` value) :class:`OutOfTime` is raised once it has passed,
+        checked after every cluster's product, so one product bounds the overshoot."""
         mgr = self.mgr
         f = target if self._first is None else mgr.exists(target, self._first)
         for part, q in zip(self.parts, self._schedule, strict=True):
             f = mgr.and_exists(part, f, q)
+            if deadline is not None and time.process_time() > deadline:
+                raise OutOfTime
         return f
 
 

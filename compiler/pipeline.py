@@ -195,8 +195,7 @@ def encode_ordered(
     # smaller and ten times slower): race both orders on the solver's own first steps, in CPU
     # seconds (wall clock depends on the load).  The static probe runs while the child sifts.
     try:
-        # bounded: an order whose first steps take longer than the search for another one
-        # loses to a found one (the two-obstacle belief game's static probe: ~50 CPU s)
+        # bounded (the two-obstacle belief game's static probe: ~50 CPU s unbounded)
         static_s = probe_seconds(sym, budget=STATIC_PROBE_SECONDS)
     except BaseException:
         search.cancel()
@@ -217,8 +216,10 @@ def encode_ordered(
     return sifted if sifted_s * SIFT_MARGIN < static_s else sym
 
 
-STATIC_PROBE_SECONDS = 2 * SIFT_SECONDS
-"""``auto`` ordering: the CPU seconds the static order's probe may take (infinite beyond)."""
+STATIC_PROBE_SECONDS = SIFT_SECONDS
+"""``auto`` ordering: the CPU seconds the static order's probe may take (infinite beyond): the
+probe runs while the child sifts, so a static order whose first steps take longer than the
+search for another one loses to a found one."""
 
 
 SIFT_MARGIN = 1.25
@@ -254,7 +255,10 @@ def probe_seconds(sym: SymbolicGame, steps: int = PROBE_STEPS,
                   budget: float | None = None) -> float:
     """The CPU seconds of the reachable states and the first ``steps`` steps of the solver's
     first X fixpoint (goal 0, ring 0, assumption 0): a cheap sample of the real work under an
-    order.  Infinite once more than ``budget`` CPU seconds have gone (checked between steps)."""
+    order.  Infinite once more than ``budget`` CPU seconds have gone (checked between image
+    steps of the reachable states and between the cluster products of every step, so one
+    product bounds the overshoot: a single step of a bad order can take tens of seconds)."""
+    from stride.compiler.cluster import OutOfTime
     from stride.compiler.solve import cpre, reachable_states
 
     t0 = time.process_time()
@@ -266,7 +270,10 @@ def probe_seconds(sym: SymbolicGame, steps: int = PROBE_STEPS,
     not_a = ~sym.env_live[0]
     x = z
     for _ in range(steps):
-        new_x = cpre(sym, reach_goal | (not_a & sym.prime(x))) & z
+        try:
+            new_x = cpre(sym, reach_goal | (not_a & sym.prime(x)), deadline) & z
+        except OutOfTime:
+            return float("inf")
         if new_x == x:
             break
         x = new_x

@@ -74,10 +74,11 @@ class Solution:
         return len(self.sym.sys_live)
 
 
-def cpre(sym: SymbolicGame, target: Function) -> Function:
-    """∀e′. (ρe → ∃s′. (ρs ∧ target)) = ¬∃e′. (ρe ∧ ¬∃s′. (ρs ∧ target))."""
-    a = sym.sys_trans.exists_and(target)
-    return ~sym.env_trans.exists_and(~a)
+def cpre(sym: SymbolicGame, target: Function, deadline: float | None = None) -> Function:
+    """∀e′. (ρe → ∃s′. (ρs ∧ target)) = ¬∃e′. (ρe ∧ ¬∃s′. (ρs ∧ target)).  ``deadline``: see
+    :meth:`Clusters.exists_and` (raises :class:`~stride.compiler.cluster.OutOfTime`)."""
+    a = sym.sys_trans.exists_and(target, deadline)
+    return ~sym.env_trans.exists_and(~a, deadline)
 
 
 def winning_initial(sym: SymbolicGame, winning: Function, semantics: InitSemantics) -> bool:
