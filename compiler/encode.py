@@ -310,8 +310,6 @@ blocks its solve takes twice as long)."""
 GUARD_SHARE = 0.05
 """Groups whose guard score (:func:`_guard_scores`) reaches this share of the safety conjuncts
 go on top, highest first; the others keep declaration order below them."""
-"""Two variables are interleaved when at least one in this many of the safety conjuncts that
-mention both compares (or adds) them."""
 
 
 def _safety_masks(game: Game, masks: _VarMasks) -> list[int]:
@@ -658,13 +656,10 @@ def encode(
     if errors:
         raise StrideError(errors)
 
-    def domain_constraint(owner: str | None, primed: bool) -> Function:
+    def domain_constraint(owner: str, primed: bool) -> Function:
         f = mgr.true
-        for vb in bits.values():
-            dom = vb.variable.domain
-            if (owner is None or vb.variable.owner == owner) and dom.size() < (1 << vb.width):
-                idx = vb.nxt if primed else vb.cur
-                f = f & bv.unsigned_less_const(mgr, [mgr.var(b) for b in idx], dom.size())
+        for part in _range_parts(mgr, bits, owner, primed):
+            f = f & part
         return f
 
     ranges = {
@@ -743,14 +738,17 @@ def _assemble(
     )
 
 
-def _range_parts(mgr: Manager, bits: dict[str, VarBits], owner: str) -> list[Function]:
-    """The range constraints on the next values of ``owner``'s variables, one per variable
-    whose domain is not a power of two (their conjunction is ``ranges[owner]``)."""
+def _range_parts(mgr: Manager, bits: dict[str, VarBits], owner: str,
+                 primed: bool = True) -> list[Function]:
+    """The range constraints on the (next, with ``primed``) values of ``owner``'s variables,
+    one per variable whose domain is not a power of two (their conjunction is
+    ``ranges[owner]``, or ``ranges[owner + "0"]`` on current values)."""
     out = []
     for vb in bits.values():
         dom = vb.variable.domain
         if vb.variable.owner == owner and dom.size() < (1 << vb.width):
-            out.append(bv.unsigned_less_const(mgr, [mgr.var(b) for b in vb.nxt], dom.size()))
+            idx = vb.nxt if primed else vb.cur
+            out.append(bv.unsigned_less_const(mgr, [mgr.var(b) for b in idx], dom.size()))
     return out
 
 

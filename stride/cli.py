@@ -81,8 +81,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         detail = f" ({err})" if str(err) else ""
         print(render_all([Diagnostic.error(
             f"the BDD back end ran out of memory{detail}",
-            hint="try the other back end (--bdd cudd reorders dynamically) or another "
-                 "variable order (--order sift|interleave|declaration)",
+            hint="try the other back end (--bdd cudd reorders dynamically when an --order is "
+                 "given) or another variable order (--order sift|interleave|declaration)",
         )], colour=use_colour(sys.stderr)), file=sys.stderr)
         return 3
     except KeyboardInterrupt:

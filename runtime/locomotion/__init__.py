@@ -11,6 +11,10 @@ A leaf library (numpy and the stdlib only; matplotlib inside :mod:`.plots`). Mod
 - :mod:`.keyframes` — Table 3.2 parameters and Algorithm 1 (keyframe decision maker).
 - :mod:`.library` — keyframe-library verification for the compiler and the (state, action)
   transition table (§3.3).
+- :mod:`.horizon` — Algorithm 1 over a receding horizon of the keyframes the action planner
+  will command (apex velocities planned ahead, every transition screened).
+- :mod:`.turning` — the library of permissible turning sequences (§3.3): which turn starts
+  (toward / away from the stance foot) can be walked within b_safety.
 - :mod:`.recovery` — foot re-placement after large perturbations (eq. 3.3) and t_nd.
 - :mod:`.robust`, :mod:`.montecarlo`, :mod:`.campaign` — OWS controllable regions, Table 3.3
   Monte Carlo, campaigns on any executor (process pool or dask).

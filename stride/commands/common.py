@@ -14,7 +14,8 @@ from stride.compiler.ir import InitSemantics
 
 def add_solver_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--bdd", choices=BACKENDS, default="oxidd",
-                   help="BDD back end (default: oxidd; cudd reorders dynamically)")
+                   help="BDD back end (default: oxidd; cudd reorders dynamically when an --order "
+                        "other than auto is given)")
     p.add_argument("--init", choices=[s.value for s in InitSemantics],
                    default=InitSemantics.FORALL_EXISTS.value,
                    help="initial-state semantics (default: forall-exists, as SLUGS)")
