@@ -169,6 +169,10 @@ class KeyframesDecl:
     turn_start: Name | None = None
     """``turn_start away|both``: which first steps of a turn the action planner may take
     (eqs. 3.1–3.2; ``away`` forbids a turn toward the stance foot at a cardinal heading)."""
+    corrections: Name | None = None
+    """``corrections turns|straight``: where the action planner's environment may shift the
+    waypoint laterally (§3.6.2): on the last step of a turn only (``turns``), or also on a
+    straight step at a cardinal heading that follows a nominal step (``straight``)."""
 
 
 @dataclass(frozen=True)

@@ -388,6 +388,8 @@ class Checker:
             kwargs.update({k: tuple(v) for k, v in lists.items()})
             if kd.turn_start is not None:
                 kwargs["turn_start"] = kd.turn_start.text
+            if kd.corrections is not None:
+                kwargs["corrections"] = kd.corrections.text
             lib = KeyframeLibrary(name=kd.name.text, **kwargs)  # type: ignore[arg-type]
             report = verify_library(lib)
             self._turn_starts(kd, report)

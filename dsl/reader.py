@@ -514,7 +514,9 @@ class Reader:
         cur.done()
         entries: list[ast.KeyframeEntry] = []
         turn_start: list[ast.Name] = []
-        valid = (*self._SCALARS, "v_apex", *self._LISTS, "lateral", "cost", "turn_start")
+        corrections: list[ast.Name] = []
+        valid = (*self._SCALARS, "v_apex", *self._LISTS, "lateral", "cost", "turn_start",
+                 "corrections")
         for node in self._block(stmt, "keyframe parameters (thesis Table 3.2)"):
             if isinstance(node, Formula):
                 self._formula_not_allowed(node, "a keyframes block")
@@ -546,6 +548,8 @@ class Reader:
                             break
                 elif kw == "turn_start":
                     turn_start.append(c.keyword("away", "both"))
+                elif kw == "corrections":
+                    corrections.append(c.keyword("turns", "straight"))
                 elif kw in ("lateral", "cost"):
                     steering = False
                     while True:
@@ -569,8 +573,12 @@ class Reader:
         if len(turn_start) > 1:
             self.bag.error("turn_start is given twice", turn_start[1].span,
                            notes=[Note("first given here", turn_start[0].span)])
+        if len(corrections) > 1:
+            self.bag.error("corrections is given twice", corrections[1].span,
+                           notes=[Note("first given here", corrections[0].span)])
         self.mission.keyframes.append(ast.KeyframesDecl(
-            name, stmt.span, tuple(entries), turn_start[0] if turn_start else None))
+            name, stmt.span, tuple(entries), turn_start[0] if turn_start else None,
+            corrections[0] if corrections else None))
 
     # -- raw games --------------------------------------------------------------------------
     def _game(self, stmt: Statement) -> None:

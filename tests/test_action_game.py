@@ -9,7 +9,7 @@ import random
 
 import pytest
 from reference import action_game_direct
-from stride.compiler import ir
+from stride.compiler import ir, pipeline
 from stride.compiler.abstractions.action import ORDERING, action_spec, lower_action_mission
 from stride.compiler.abstractions.common import LoweringContext
 from stride.compiler.certify import CertificationError, certify
@@ -44,8 +44,12 @@ agent cassie : biped {{
 """
 
 
-def mission(n: int = 12, uturns: str = "no uturns"):
-    return parse_mission(MISSION.format(n=n, cell=n / 10, uturns=uturns), "small.stride")
+def mission(n: int = 12, uturns: str = "no uturns", corrections: str = ""):
+    text = MISSION.format(n=n, cell=n / 10, uturns=uturns)
+    if corrections:
+        text = text.replace("  b_safety 0.2 m\n",
+                            f"  b_safety 0.2 m\n  corrections {corrections}\n")
+    return parse_mission(text, "small.stride")
 
 
 # -- an evaluator of IR expressions on one concrete transition (no BDDs, no encoder) ---------
@@ -81,12 +85,15 @@ def rho(conjuncts, cur, nxt) -> bool:
 
 
 # -- the explicit model, from the thesis' description --------------------------------------
-def explicit_moves(cur: dict, n: int, f: float, steps: dict[str, float]) -> set[tuple]:
+def explicit_moves(cur: dict, n: int, f: float, steps: dict[str, float],
+                   straight: bool = False) -> set[tuple]:
     """(x′, y′, heading′, stance′, t_nd′, lateral′, wrap_x′, wrap_y′) the robot's state may take
     after executing the current action: heading changes by the turn (22.5° steps, clockwise =
     right), the waypoint moves by round(d/f·(sin θ, −cos θ)) on the torus, ±1 cell along the
     heading on a straight step (t_nd), ±1 cell across it on the step that completes a turn
-    (lateral); the wrap flags name the edge the unwrapped move left the n × n grid by."""
+    (lateral) — and, with ``straight`` (``corrections straight``), on a straight step at a
+    cardinal heading after a nominal step (the cooldown of lateral corrections); the wrap flags
+    name the edge the unwrapped move left the n × n grid by."""
     if cur["step"] == "stand":
         return {(cur["x"], cur["y"], cur["heading"], cur["stance"], "nominal", "none", "none",
                  "none")}
@@ -104,7 +111,10 @@ def explicit_moves(cur: dict, n: int, f: float, steps: dict[str, float]) -> set[
     outs = [("nominal", "none", 0, 0)]
     if dh == 0:
         outs += [("forward", "none", *fwd), ("backward", "none", -fwd[0], -fwd[1])]
-    elif h % 4 == 0:
+    # a lateral correction at a cardinal heading: on the step that completes a turn, and on a
+    # straight step right after a nominal one (the cooldown, §3.6)
+    cooled = (cur["t_nd"], cur["lateral"]) == ("nominal", "none")
+    if h % 4 == 0 and (dh != 0 or (straight and cooled)):
         outs += [("nominal", "right", *right), ("nominal", "left", -right[0], -right[1])]
     stance = "right" if cur["stance"] == "left" else "left"
     moves = set()
@@ -119,15 +129,18 @@ def explicit_moves(cur: dict, n: int, f: float, steps: dict[str, float]) -> set[
 FIELDS = ("x", "y", "heading", "stance", "t_nd", "lateral", "wrap_x", "wrap_y")
 
 
-def test_moves_match_an_explicit_enumeration() -> None:
+@pytest.mark.parametrize("corrections", ["turns", "straight"])
+def test_moves_match_an_explicit_enumeration(corrections: str) -> None:
     n = 12
-    game, spec = lower_action_mission(mission(n))
+    game, spec = lower_action_mission(mission(n, corrections=corrections))
+    assert spec.corrections == corrections
+    straight = corrections == "straight"
     steps = dict(spec.steps)
     motion = [c for c in game.env_safety if not c.label.startswith(("the request", "the navi",
                                                                       "no U-turn", "after cro",
                                                                       "the entry"))]
     rng = random.Random(7)
-    checked = wraps = 0
+    checked = wraps = shifts = refused = 0
     for k in range(80):
         cur = {"x": rng.randrange(n), "y": rng.randrange(n), "heading": rng.randrange(16),
                "stance": rng.choice(["left", "right"]), "t_nd": "nominal", "lateral": "none",
@@ -136,15 +149,25 @@ def test_moves_match_an_explicit_enumeration() -> None:
                "turn": rng.choice(["left", "none", "right"]), "dz": "flat"}
         if k % 4 == 0:  # near an edge, so that the moves wrap
             cur[rng.choice(["x", "y"])] = rng.choice([0, 1, n - 2, n - 1])
-        want = explicit_moves(cur, n, spec.fine.fx, steps)
+        if k % 3 == 0 or k % 5 == 1:  # a cardinal heading: straight steps may shift laterally
+            cur["heading"] = rng.choice([0, 4, 8, 12])
+        if k % 5 == 1:  # the step before was a correction: no lateral shift on a straight step
+            cur["t_nd"], cur["lateral"] = rng.choice([("forward", "none"), ("nominal", "left"),
+                                                      ("backward", "none")])
+        want = explicit_moves(cur, n, spec.fine.fx, steps, straight)
         wraps += sum(1 for m in want if m[6:] != ("none", "none"))
+        if cur["turn"] == "none":
+            shifts += sum(1 for m in want if m[5] != "none")
+            refused += int(cur["step"] != "stand" and cur["heading"] % 4 == 0
+                           and cur["lateral"] != "none")
         # every explicit move is allowed, and the game allows no other (over a neighbourhood
         # that holds every move a step can make)
         cands = set(want)
         for (x2, y2, h2, s2, t, lat, wx, wy) in list(want):
             for ddx in (-1, 0, 1):
                 for ddy in (-1, 0, 1):
-                    for tt, ll in (("nominal", "none"), ("forward", "none"), ("nominal", "left")):
+                    for tt, ll in (("nominal", "none"), ("forward", "none"), ("nominal", "left"),
+                                   ("nominal", "right")):
                         cands.add(((x2 + ddx) % n, (y2 + ddy) % n, h2, s2, tt, ll, wx, wy))
             cands.add((x2, y2, (h2 + 1) % 16, s2, t, lat, wx, wy))
             cands.add((x2, y2, h2, "left" if s2 == "right" else "right", t, lat, wx, wy))
@@ -160,7 +183,8 @@ def test_moves_match_an_explicit_enumeration() -> None:
                 derived = spec.with_crossings({"x": cur["x"], "y": cur["y"]},
                                               {"x": nxt["x"], "y": nxt["y"]})
                 assert (derived["wrap_x"], derived["wrap_y"]) == (nxt["wrap_x"], nxt["wrap_y"])
-    assert checked > 1000 and wraps > 10
+    assert checked > 1000 and wraps > 10 and refused >= 1
+    assert shifts >= 4 if straight else shifts == 0
 
 
 def test_crossing_is_the_wrap_into_the_requested_cell() -> None:
@@ -347,3 +371,27 @@ def test_controllers_certify_against_the_direct_encoding() -> None:
     with pytest.raises(CertificationError):
         certify(direct, Machine(machine.variables, machine.inputs, machine.outputs,
                                 tuple(values), machine.goal, machine.edges, machine.initial))
+
+
+def test_corrections_statement_and_its_diagnostics() -> None:
+    assert action_spec(mission()).corrections == "turns"
+    assert action_spec(mission(corrections="straight")).corrections == "straight"
+    for bad, what in (("sideways", "straight"), ("straight\n  corrections turns", "twice")):
+        with pytest.raises(StrideError) as err:
+            mission(corrections=bad)
+        assert any(what in d.message or what in (d.hint or "")
+                   for d in err.value.diagnostics), err.value.diagnostics
+
+
+def test_straight_corrections_ask_more_of_the_controller() -> None:
+    """The small world's game is realizable with corrections on turns only and unrealizable
+    when the environment may also shift the waypoint on straight steps (a cooldown of one step
+    is not enough in a 1.2 m cell): the option changes the game, not only its labels."""
+    verdicts = {}
+    for corrections in ("turns", "straight"):
+        text = CERTIFIED.replace("  b_safety 0.2 m\n",
+                                 f"  b_safety 0.2 m\n  corrections {corrections}\n")
+        game, _ = lower_action_mission(parse_mission(text, "m.stride"))
+        verdicts[corrections] = pipeline.check(game, ordering=ORDERING,
+                                               verdict_only=True).realizable
+    assert verdicts == {"turns": True, "straight": False}

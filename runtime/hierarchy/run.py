@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from stride.compiler.abstractions.action.geometry import CARDINAL, OPPOSITE, yaw_of
+from stride.compiler.abstractions.action.terrain import FLAT
 from stride.compiler.abstractions.navigation import DELTA
 from stride.runtime.controller import AssumptionViolation, Controller
 from stride.runtime.hierarchy import preview
@@ -245,8 +246,6 @@ class Hierarchy:
                                       push, ahead)
                     violations += res.violations
                     log.max_reach = max(log.max_reach, res.reach)
-                    if res.reach > params.b_safety + 1e-9:
-                        log.over_b_safety += 1
                     if res.recovery_shift:
                         t_nd = "forward" if res.recovery_shift > 0 else "backward"
                         if abs(res.recovery_shift) > 1:
@@ -257,6 +256,9 @@ class Hierarchy:
                         # the waypoint moves one fine cell toward the CoM apex (lateral_side
                         # +1: the waypoint was left of the apex, so it moves right)
                         lateral = "right" if res.lateral_side > 0 else "left"
+                    elif straight and self._may_correct(h2, given[-1], terrain):
+                        lateral = self._straight_correction(walker, cell, nx, ny, h2,
+                                                            params.b_safety)
                     if t_nd != "nominal" or lateral != "none":
                         sx, sy = spec.shift(h2, t_nd, lateral)
                         old = self.world(cell, nx, ny)
@@ -265,7 +267,11 @@ class Hierarchy:
                             self._re_anchor(walker, res, self.world(cell, nx, ny))
                         else:
                             self._move_waypoint(walker, old, self.world(cell, nx, ny))
+                            # Definition 2.1.3 against the waypoint the planner is told
+                            res.reach = abs(walker.dy1 + walker.dy2)
                         log.corrections += 1
+                    if res.reach > params.b_safety + 1e-9:
+                        log.over_b_safety += 1
                     if dh != 0 and h in CARDINAL.values():
                         log.turns += 1
                     fine = spec.fine
@@ -323,6 +329,36 @@ class Hierarchy:
         if c not in self.spec.terrain.by_cell:
             return self.ground(cell, min(max(nx, 0), f.cols - 1))
         return self.ground(c, nx % f.cols)
+
+    def _may_correct(self, h2: int, last: Mapping[str, object], terrain: str) -> bool:
+        """The action game lets the environment shift the waypoint laterally on this straight
+        step (``corrections straight``: a cardinal heading, the step before nominal, flat
+        ground when the world has stairs)."""
+        spec = self.spec
+        return (spec.corrections == "straight" and h2 in CARDINAL.values()
+                and last.get("t_nd") == "nominal" and last.get("lateral") == "none"
+                and (len(spec.terrain.profiles) == 1 or terrain == FLAT))
+
+    def _straight_correction(self, walker: Walker, cell: tuple[int, int], nx: int, ny: int,
+                             h2: int, b_safety: float) -> str:
+        """§3.6: when the step's foot-to-waypoint distance |Δy1 + Δy2| (Definition 2.1.3)
+        comes within one fine cell of b_safety, the waypoint (fine cell ``nx``, ``ny``) moves
+        one fine cell across the heading, to the side that shortens the distance (toward the
+        foot and the CoM); ``"none"`` otherwise."""
+        reach = abs(walker.dy1 + walker.dy2)
+        size = self.spec.fine.fx if h2 % 8 == 0 else self.spec.fine.fy  # across the heading
+        if reach <= b_safety - size + 1e-9:
+            return "none"
+        old = self.world(cell, nx, ny)
+        nrm = (-math.sin(walker.yaw), math.cos(walker.yaw))
+        best, side = reach, "none"
+        for lat in ("left", "right"):
+            sx, sy = self.spec.shift(h2, "nominal", lat)
+            new = self.world(cell, nx + sx, ny + sy)
+            dy1 = walker.dy1 + (new[0] - old[0]) * nrm[0] + (new[1] - old[1]) * nrm[1]
+            if abs(dy1 + walker.dy2) < best - 1e-9:
+                best, side = abs(dy1 + walker.dy2), lat
+        return side
 
     @staticmethod
     def _move_waypoint(walker: Walker, old: tuple[float, float], new: tuple[float, float]

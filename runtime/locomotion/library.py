@@ -56,6 +56,9 @@ class KeyframeLibrary:
     omega: float | None = None
     g: float = G
     turn_start: str = "both"
+    corrections: str = "turns"
+    """Where the action planner may shift the waypoint laterally: ``turns`` (the last step of
+    a turn) or ``straight`` (also straight cardinal steps after a nominal one)."""
     """``"away"``: the action planner starts every turn at a cardinal heading away from the
     stance foot (eq. 3.1 only); ``"both"``: either start, as eqs. 3.1–3.2."""
 

@@ -144,9 +144,20 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     straight = ir.eq("turn", spec.none_turn)
     ctx.env_safety(ir.Implies(ir.Not(ir.eq("t_nd", "nominal", True)), ir.And((moving, straight))),
                    span, "sagittal perturbations (t_nd forward/backward) on straight steps only")
-    ctx.env_safety(ir.Implies(ir.Not(ir.eq("lateral", "none", True)), ir.conj([
-        moving, ir.Not(straight), cardinal_next, ir.eq("t_nd", "nominal", True)])), span,
-        "lateral waypoint corrections on the last step of a turn only (§3.6.2)")
+    if spec.corrections == "straight":
+        ctx.env_safety(ir.Implies(ir.Not(ir.eq("lateral", "none", True)), ir.conj([
+            moving, cardinal_next, ir.eq("t_nd", "nominal", True)])), span,
+            "lateral waypoint corrections at cardinal headings only, with a nominal step length")
+        cooldown = [ir.eq("t_nd", "nominal"), ir.eq("lateral", "none")]
+        if staired:
+            cooldown.append(ir.eq("terrain", FLAT))
+        ctx.env_safety(ir.Implies(ir.And((ir.Not(ir.eq("lateral", "none", True)), straight)),
+                                  ir.conj(cooldown)), span,
+                       "a lateral correction on a straight step follows a nominal step")
+    else:
+        ctx.env_safety(ir.Implies(ir.Not(ir.eq("lateral", "none", True)), ir.conj([
+            moving, ir.Not(straight), cardinal_next, ir.eq("t_nd", "nominal", True)])), span,
+            "lateral waypoint corrections on the last step of a turn only (§3.6.2)")
     for h in range(HEADINGS):
         for sname, _ in spec.steps:
             outs = []

@@ -120,7 +120,8 @@ def action_spec(m: Mission) -> ActionSpec:
         inward=steps[1][0], outward=steps[3][0], terrain=terrain,
         start=(*_entry_point(cols, rows, agent.heading), CARDINAL[agent.heading]),
         start_side=agent.heading,
-        start_terrain=terrain.by_cell[agent.start], turn_start=lib.turn_start)
+        start_terrain=terrain.by_cell[agent.start], turn_start=lib.turn_start,
+        corrections=lib.corrections)
 
 
 def _entry_point(cols: int, rows: int, heading: str) -> tuple[int, int]:

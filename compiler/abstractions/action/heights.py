@@ -34,12 +34,14 @@ Action = tuple[str, str, int]
 
 def landing_offsets(delta: Callable[[int, str], tuple[int, int]],
                     shift: Callable[[int, str, str], tuple[int, int]], step: str, dh: int,
-                    h: int, axis: int = 0) -> tuple[int, ...]:
+                    h: int, axis: int = 0, straight: bool = False) -> tuple[int, ...]:
     """The column (``axis`` 0) or row (1) offsets of the landing of a step of length ``step``
-    turning by ``dh`` from heading ``h``, over its outcomes (sorted, distinct)."""
+    turning by ``dh`` from heading ``h``, over its outcomes (sorted, distinct; ``straight``:
+    lateral corrections on straight steps too)."""
     h2 = (h + dh) % HEADINGS
     d = delta(h2, step)[axis]
-    return tuple(sorted({d + shift(h2, t, lat)[axis] for t, lat in outcomes(dh, h2)}))
+    return tuple(sorted({d + shift(h2, t, lat)[axis]
+                         for t, lat in outcomes(dh, h2, straight)}))
 
 
 def allowed_heights(p: Profile, profiles: tuple[Profile, ...], offsets: tuple[int, ...],

@@ -24,7 +24,10 @@ environment picks the outcome, then the system picks the next action knowing it:
         :mod:`.geometry`, written per axis and delta value (:mod:`.motion`), which also sets
         the wrap flags; t_nd ≠ nominal only on straight steps (sagittal perturbation, eq.
         3.3), lateral ≠ none only on the step that completes a turn (§3.6.2: "waypoint
-        correction only occurs in the last step of a turning sequence"), never both; standing
+        correction only occurs in the last step of a turning sequence") — with the keyframes
+        block's ``corrections straight`` also on a straight step at a cardinal heading whose
+        previous step was nominal (a one-step cooldown: without it the environment could shift
+        every step; on flat ground when the world has stairs) — never both; standing
         changes nothing.  req changes only once the robot crossed into the requested cell (or
         while it is stopped) and never reverses (the navigation game's ``no uturns``).
     ρs  keep-out: (x′, y′) outside the b_safety band of every side but the entry and the exit,
@@ -110,6 +113,10 @@ class ActionSpec:
     turn_start: str = "both"
     """``away``: a turn at a cardinal heading never starts toward the stance foot (the
     keyframes block's ``turn_start away``); ``both``: eqs. 3.1–3.2 as written."""
+    corrections: str = "turns"
+    """``turns``: a lateral waypoint correction only on the step that completes a turn;
+    ``straight`` (the keyframes block's ``corrections straight``): also on a straight step at a
+    cardinal heading right after a nominal step (on flat ground when the world has stairs)."""
 
     @property
     def none_turn(self) -> str:
@@ -269,9 +276,22 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     straight = ir.eq("turn", spec.none_turn)
     ctx.env_safety(ir.Implies(ir.Not(ir.eq("t_nd", "nominal", True)), ir.And((moving, straight))),
                    span, "sagittal perturbations (t_nd forward/backward) on straight steps only")
-    ctx.env_safety(ir.Implies(ir.Not(ir.eq("lateral", "none", True)), ir.conj([
-        moving, ir.Not(straight), cardinal_next, ir.eq("t_nd", "nominal", True)])), span,
-        "lateral waypoint corrections on the last step of a turn only (§3.6.2)")
+    if spec.corrections == "straight":
+        ctx.env_safety(ir.Implies(ir.Not(ir.eq("lateral", "none", True)), ir.conj([
+            moving, cardinal_next, ir.eq("t_nd", "nominal", True)])), span,
+            "lateral waypoint corrections at cardinal headings only, with a nominal step length")
+        cooldown = [ir.eq("t_nd", "nominal"), ir.eq("lateral", "none")]
+        if staired:
+            cooldown.append(ir.eq("terrain", FLAT))
+        ctx.env_safety(ir.Implies(ir.And((ir.Not(ir.eq("lateral", "none", True)), straight)),
+                                  ir.conj(cooldown)),
+                       span, "corrections straight: a lateral correction on a straight step "
+                             "follows a nominal step (the cooldown that keeps the game "
+                             "realizable)" + (", on flat ground" if staired else ""))
+    else:
+        ctx.env_safety(ir.Implies(ir.Not(ir.eq("lateral", "none", True)), ir.conj([
+            moving, ir.Not(straight), cardinal_next, ir.eq("t_nd", "nominal", True)])), span,
+            "lateral waypoint corrections on the last step of a turn only (§3.6.2)")
     table = delta_table(tuple(n for n, _ in spec.steps), spec.move)
     for (coord, flag, pos, neg), size, per_delta in zip(AXES, (fine.cols, fine.rows), table,
                                                         strict=True):
@@ -384,12 +404,14 @@ def _step_heights(ctx: LoweringContext, spec: ActionSpec, span: Span | None,
     step that may cross the north or south edge is flat (:mod:`.heights`)."""
     actions: dict[tuple[int, ...], list[tuple[str, str, int]]] = {}
     rows: dict[tuple[int, ...], list[tuple[str, str, int]]] = {}
+    straight = spec.corrections == "straight"
     for sname, _ in spec.steps:
         for tname, dh, _ in spec.turns:
             for h in range(HEADINGS):
-                offs = landing_offsets(spec.delta, spec.shift, sname, dh, h)
+                offs = landing_offsets(spec.delta, spec.shift, sname, dh, h, straight=straight)
                 actions.setdefault(offs, []).append((sname, tname, h))
-                offs = landing_offsets(spec.delta, spec.shift, sname, dh, h, axis=1)
+                offs = landing_offsets(spec.delta, spec.shift, sname, dh, h, axis=1,
+                                       straight=straight)
                 rows.setdefault(offs, []).append((sname, tname, h))
     rules = height_table(spec.terrain.profiles, spec.heights, dict(sorted(actions.items())),
                          staired)

@@ -37,10 +37,13 @@ AXES = (("x", "wrap_x", "east", "west"), ("y", "wrap_y", "south", "north"))
 """Per axis: coordinate, crossing flag, the side a positive wrap goes through, the negative."""
 
 
-def outcomes(dh: int, h2: int) -> tuple[tuple[str, str], ...]:
+def outcomes(dh: int, h2: int, straight: bool = False) -> tuple[tuple[str, str], ...]:
     """The outcomes (t_nd, lateral) of a step that turns by ``dh`` and ends at heading ``h2``:
     nominal always; forward/backward on straight steps (eq. 3.3's sagittal recovery); a lateral
-    correction on the step that completes a turn (ends at a cardinal heading)."""
+    correction on the step that completes a turn (ends at a cardinal heading), and with
+    ``straight`` (``corrections straight``) on a straight step at a cardinal heading too."""
+    if dh == 0 and straight and h2 in CARDINAL.values():
+        return OUTCOMES
     if dh == 0:
         return OUTCOMES[:3]
     if h2 in CARDINAL.values():
