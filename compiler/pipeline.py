@@ -17,8 +17,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from stride.compiler.bdd import Manager, make_manager
-from stride.compiler.encode import SymbolicGame, encode, sifted_levels
+from stride.compiler.encode import SymbolicGame, encode
 from stride.compiler.ir import Game, InitSemantics
+from stride.compiler.order import sifted_levels
 from stride.compiler.solve import Solution, solve
 from stride.dsl.diagnostics import Diagnostic, StrideError
 

@@ -11,7 +11,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from stride.compiler.bdd import make_manager
-from stride.compiler.encode import encode, variable_order
+from stride.compiler.encode import encode
+from stride.compiler.order import variable_order
 from stride.compiler.pipeline import load
 from stride.compiler.slugs import parse_slugsin, to_slugsin
 from stride.compiler.solve import solve

@@ -12,7 +12,7 @@ from reference.explicit_gr1 import solve as reference_solve
 from strategies.games import games
 from stride.compiler.bdd import make_manager
 from stride.compiler.core import unrealizable_core
-from stride.compiler.encode import ORDERINGS, encode
+from stride.compiler.encode import encode
 from stride.compiler.ir import (
     Add,
     BoolDomain,
@@ -30,6 +30,7 @@ from stride.compiler.ir import (
     Variable,
     eq,
 )
+from stride.compiler.order import ORDERINGS
 from stride.compiler.pipeline import check
 from stride.compiler.solve import solve
 from stride.compiler.strategy import extract, minimise

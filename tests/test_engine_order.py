@@ -10,7 +10,8 @@ their documentation says.
 from __future__ import annotations
 
 from stride.compiler.bdd import make_manager
-from stride.compiler.encode import _interacting_groups, _VarMasks, encode
+from stride.compiler.encode import encode
+from stride.compiler.order import _interacting_groups, _VarMasks
 from stride.compiler.slugs.structured import parse_structuredslugs
 from stride.compiler.solve import solve
 
@@ -98,7 +99,7 @@ def test_each_next_variable_is_quantified_after_its_own_cluster() -> None:
 def test_order_heuristics_do_not_change_the_winning_region() -> None:
     """Same game under the old rule (every compared pair interleaved, groups in declaration
     order) and the weighed one: same verdict, same number of winning states."""
-    import stride.compiler.encode as enc
+    import stride.compiler.order as enc
 
     game = _game()
     results = []

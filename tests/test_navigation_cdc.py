@@ -13,7 +13,8 @@ from pathlib import Path
 import pytest
 from stride.compiler.bdd import make_manager
 from stride.compiler.bdd.protocol import Function, Manager
-from stride.compiler.encode import encode, variable_order
+from stride.compiler.encode import encode
+from stride.compiler.order import variable_order
 from stride.compiler.pipeline import load
 from stride.compiler.solve import solve
 

@@ -8,8 +8,8 @@ import time
 from collections.abc import Callable
 
 from stride.compiler.bdd import BACKENDS
-from stride.compiler.encode import ORDERINGS
 from stride.compiler.ir import InitSemantics
+from stride.compiler.order import ORDERINGS
 
 
 def add_solver_options(p: argparse.ArgumentParser) -> None:
