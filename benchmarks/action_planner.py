@@ -267,11 +267,69 @@ def before_after(game: str) -> None:
               + ", ".join(f"{k} {v:.1f} s" for k, v in comp.timings.items()), flush=True)
 
 
+CORRECTIONS_REPORT = ROOT / "benchmarks" / "reports" / "action_planner_corrections.md"
+
+
+def corrections(paths: int = 3, steps: int = 200, seeds: tuple[int, ...] = (0, 3)) -> str:
+    """The chapter 3 world with the keyframes block's ``corrections turns`` (as written) and
+    ``corrections straight`` side by side in one process: action planner synthesis (CPU s,
+    nodes, certified) and the walked paths' Table 3.1 columns, collisions, violations and
+    steps beyond b_safety (``python -m benchmarks.action_planner --corrections``)."""
+    from stride.runtime.hierarchy import RunConfig, planners, run
+
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for mode in ("turns", "straight"):
+            text = MISSION.read_text().replace(
+                "  turn_start away", f"  corrections {mode}\n  turn_start away", 1)
+            d = Path(tmp) / mode
+            d.mkdir()
+            path = d / MISSION.name
+            path.write_text(text)
+            c0 = time.process_time()
+            p = planners(path, d / "controllers", "c")
+            synth = time.process_time() - c0
+            for first in seeds:
+                for seed in range(first, first + paths):
+                    c1 = time.process_time()
+                    log = run(p, RunConfig(steps=steps, seed=seed))
+                    cpu = time.process_time() - c1
+                    rows.append((mode, synth, p.nodes["action"], seed, log, steps / cpu))
+                    print(f"corrections {mode}, seed {seed}: {log.over_b_safety} steps beyond "
+                          f"b_safety, {len(log.collisions)} collisions", flush=True)
+    lines = ["# Lateral waypoint corrections on straight steps (issue #8)", "",
+             "`python -m benchmarks.action_planner --corrections`: the chapter 3 world with "
+             "`corrections turns` (the example as written) and `corrections straight` (the "
+             "environment may also shift the waypoint laterally on a straight cardinal step "
+             "after a nominal one; the runtime reports it when |Δy1 + Δy2| comes within a fine "
+             "cell of b_safety), both synthesised, certified and walked in one process "
+             f"({steps} steps per path, pushes as `stride simulate`).", "",
+             "| corrections | synthesis (both planners, CPU s) | action nodes | seed | turns | "
+             "corrections | collisions | violations | steps > b_safety | steps/CPU s |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for mode, synth, nodes, seed, log, rate in rows:
+        lines.append(f"| {mode} | {synth:.1f} | {nodes:,} | {seed} | {log.turns} | "
+                     f"{log.corrections} | {len(log.collisions)} | {len(log.violations)} | "
+                     f"{log.over_b_safety} | {rate:.0f} |")
+    for mode in ("turns", "straight"):
+        over = [r[4].over_b_safety for r in rows if r[0] == mode]
+        coll = sum(len(r[4].collisions) for r in rows if r[0] == mode)
+        lines.append("")
+        lines.append(f"* `{mode}`: median {statistics.median(over):g} steps beyond b_safety "
+                     f"per path, {coll} collisions over {len(over)} paths.")
+    return "\n".join(lines) + "\n"
+
+
 if __name__ == "__main__":
     import sys
 
     if len(sys.argv) == 3 and sys.argv[1] == "--before":
         before_after(sys.argv[2])
+        raise SystemExit(0)
+    if len(sys.argv) == 2 and sys.argv[1] == "--corrections":
+        text = corrections()
+        CORRECTIONS_REPORT.write_text(text, encoding="utf-8")
+        print(text)
         raise SystemExit(0)
     out = main(quick=False)
     (ROOT / "benchmarks" / "reports" / "action_planner.md").write_text(out, encoding="utf-8")
