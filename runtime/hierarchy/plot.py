@@ -52,7 +52,8 @@ def figure(mission: Mission, logs: list[RunLog], path: str | Path) -> Path:
         ax.set_aspect("equal")
         ax.set_title(f"seed {log.seed}: {log.steps} steps, {log.turns} turns, "
                      f"{log.corrections} waypoint corrections, {log.visits} visits, "
-                     f"{len(log.collisions)} collisions, {len(log.violations)} violations",
+                     f"{len(log.collisions)} collisions, {len(log.violations)} violations, "
+                     f"{log.over_b_safety} steps beyond b_safety",
                      fontsize=9)
         ax.legend(loc="upper left", fontsize=7, ncol=3)
     fig.tight_layout()
