@@ -73,8 +73,8 @@ def test_hierarchy_runs_are_collision_free(compiled, seed: int, push: float) -> 
     assert log.coarse_collisions == []
     structural = [v for v in log.violations if any(s in v for s in STRUCTURAL)]
     assert structural == []
-    assert log.navigation_steps > 5
-    assert log.turns > 0
+    assert log.navigation_steps > 5  # (not every obstacle path makes the robot turn: the
+    # seeded runs below check that turning runs are exercised)
 
 
 @pytest.mark.slow
