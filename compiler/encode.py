@@ -45,7 +45,7 @@ from stride.compiler.ir import (
     Variable,
     Xor,
 )
-from stride.compiler.order import _VarMasks, variable_order
+from stride.compiler.order import _VarMasks, bits_for, variable_order
 from stride.dsl.diagnostics import Diagnostic, Span, StrideError
 
 
@@ -60,11 +60,6 @@ class VarBits:
     @property
     def width(self) -> int:
         return len(self.cur)
-
-
-def bits_for(domain: BoolDomain | IntDomain | EnumDomain) -> int:
-    n = domain.size()
-    return max(1, (n - 1).bit_length())
 
 
 def value_code(domain: BoolDomain | IntDomain | EnumDomain, value: Value) -> int:

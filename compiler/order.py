@@ -19,8 +19,10 @@ from stride.compiler.ir import (
     BoolDomain,
     Compare,
     Const,
+    EnumDomain,
     Expr,
     Game,
+    IntDomain,
     Section,
     Sub,
     Var,
@@ -31,6 +33,12 @@ from stride.compiler.ir import (
 # Variable order
 
 ORDERINGS = ("interleave", "declaration", "blocks", "sift")
+
+
+def bits_for(domain: BoolDomain | IntDomain | EnumDomain) -> int:
+    """The bits of a variable with this domain (offset binary; one for a boolean)."""
+    n = domain.size()
+    return max(1, (n - 1).bit_length())
 
 
 class _VarMasks:
@@ -215,8 +223,6 @@ def _score_guards(m: int, n: int, scores: list[int]) -> None:
 def variable_order(game: Game, ordering: str, masks: _VarMasks | None = None
                    ) -> list[tuple[str, int]]:
     """(variable, bit) pairs from the top level down; each is followed by its next copy."""
-    from stride.compiler.encode import bits_for
-
     if ordering not in ORDERINGS:
         raise ValueError(f"unknown variable ordering {ordering!r}; choose one of {ORDERINGS}")
     widths = {v.name: bits_for(v.domain) for v in game.variables}

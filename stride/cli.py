@@ -46,6 +46,10 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _report(diagnostics: Sequence[Diagnostic]) -> None:
+    print(render_all(diagnostics, colour=use_colour(sys.stderr)), file=sys.stderr)
+
+
 def _show_warnings(caught: list[warnings.WarningMessage]) -> None:
     """Render the :class:`StrideWarning` diagnostics a command raised, each once; other
     warnings go to the usual handler."""
@@ -57,7 +61,7 @@ def _show_warnings(caught: list[warnings.WarningMessage]) -> None:
         else:
             warnings.showwarning(w.message, w.category, w.filename, w.lineno, w.file, w.line)
     if seen:
-        print(render_all(seen, colour=use_colour(sys.stderr)), file=sys.stderr)
+        _report(seen)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -75,15 +79,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             finally:
                 _show_warnings(caught)
     except StrideError as err:
-        print(render_all(err.diagnostics, colour=use_colour(sys.stderr)), file=sys.stderr)
+        _report(err.diagnostics)
         return 2
     except MemoryError as err:
         detail = f" ({err})" if str(err) else ""
-        print(render_all([Diagnostic.error(
+        _report([Diagnostic.error(
             f"the BDD back end ran out of memory{detail}",
             hint="try the other back end (--bdd cudd reorders dynamically when an --order is "
                  "given) or another variable order (--order sift|interleave|declaration)",
-        )], colour=use_colour(sys.stderr)), file=sys.stderr)
+        )])
         return 3
     except KeyboardInterrupt:
         print("stride: interrupted", file=sys.stderr)
@@ -94,11 +98,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         # a path the user gave cannot be read or written (an output directory that is a
         # file, a full disk, no permission): say which and why, without a traceback
         where = f" '{err.filename}'" if err.filename else ""
-        print(render_all([Diagnostic.error(
+        _report([Diagnostic.error(
             f"cannot use{where}: {err.strerror or err}",
             hint="check the paths given on the command line (an output directory must not "
                  "be an existing file) and their permissions",
-        )], colour=use_colour(sys.stderr)), file=sys.stderr)
+        )])
         return 2
 
 

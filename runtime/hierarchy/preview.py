@@ -28,10 +28,9 @@ def advance(spec: ActionSpec, x: int, y: int, h: int, stance: str, step: str, tu
     dh = {n: d for n, d, _ in spec.turns}[turn]
     h2 = (h + dh) % 16
     dx, dy = spec.delta(h2, step)
-    nx, ny = x + dx, y + dy
-    f = spec.fine
-    crossed = (nx, ny) != (nx % f.cols, ny % f.rows)
-    return nx % f.cols, ny % f.rows, h2, "right" if stance == "left" else "left", crossed
+    wx, wy = spec.fine.wrap(x + dx, y + dy)
+    crossed = (wx, wy) != (x + dx, y + dy)
+    return wx, wy, h2, "right" if stance == "left" else "left", crossed
 
 
 def keyframes(info: ControllerInfo, node: int, spec: ActionSpec,

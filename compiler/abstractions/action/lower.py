@@ -153,14 +153,12 @@ class ActionSpec:
         out = dict(inputs)
         if "wrap_x" in out and "wrap_y" in out:
             return out
-        wx = wy = "none"
+        wx = wy = None
         if last is not None:
             x0, y0, x1, y1 = (int(str(v)) for v in (last["x"], last["y"], out["x"], out["y"]))
-            half_x, half_y = self.fine.cols // 2, self.fine.rows // 2
-            wx = "east" if x0 - x1 > half_x else "west" if x1 - x0 > half_x else "none"
-            wy = "north" if y1 - y0 > half_y else "south" if y0 - y1 > half_y else "none"
-        out.setdefault("wrap_x", wx)
-        out.setdefault("wrap_y", wy)
+            wx, wy = self.fine.crossing(x0, 0, x1, 0), self.fine.crossing(0, y0, 0, y1)
+        out.setdefault("wrap_x", wx or "none")
+        out.setdefault("wrap_y", wy or "none")
         return out
 
 
