@@ -46,7 +46,6 @@ import json
 import os
 import resource
 import statistics
-import subprocess
 import sys
 import time
 from dataclasses import dataclass
@@ -70,6 +69,8 @@ from stride.compiler.ir import (
     Var,
     Variable,
 )
+
+from benchmarks.child import run_child
 
 REPORT = Path(__file__).resolve().parent / "reports" / "gridworld.md"
 SOLVERS = ("stride-oxidd", "stride-cudd", "omega")
@@ -290,17 +291,7 @@ def _run_once(solver: str, n: int, k: int, variant: str) -> dict[str, Any]:
 
 
 def _child(solver: str, n: int, k: int, variant: str, timeout: float) -> dict[str, Any]:
-    cmd = [sys.executable, "-m", "benchmarks.gridworld", "--child", solver, str(n), str(k),
-           variant]
-    root = Path(__file__).resolve().parent.parent
-    try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=root)
-    except subprocess.TimeoutExpired:
-        return {"status": "timeout"}
-    if proc.returncode != 0:
-        tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["?"]
-        return {"status": "error", "error": tail[0][:200]}
-    return {"status": "ok", **json.loads(proc.stdout.strip().splitlines()[-1])}
+    return run_child("benchmarks.gridworld", [solver, str(n), str(k), variant], timeout)
 
 
 @dataclass

@@ -24,12 +24,13 @@ import os
 import re
 import resource
 import statistics
-import subprocess
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from benchmarks.child import run_child
 
 ROOT = Path(__file__).resolve().parent.parent
 REPORT = ROOT / "benchmarks" / "reports" / "thesis_specs.md"
@@ -127,15 +128,7 @@ def _cpu() -> float:
 
 
 def _child(path: Path, backend: str, timeout: float) -> dict[str, Any]:
-    cmd = [sys.executable, "-m", "benchmarks.thesis_specs", "--child", str(path), backend]
-    try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=ROOT)
-    except subprocess.TimeoutExpired:
-        return {"status": "timeout"}
-    if proc.returncode != 0:
-        tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["?"]
-        return {"status": "error", "error": tail[0][:300]}
-    return {"status": "ok", **json.loads(proc.stdout.strip().splitlines()[-1])}
+    return run_child("benchmarks.thesis_specs", [str(path), backend], timeout)
 
 
 @dataclass
