@@ -14,9 +14,11 @@ plans again from the next step.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 from stride.compiler.abstractions.action import ActionSpec
+from stride.compiler.abstractions.action.geometry import OPPOSITE, SIDES
 from stride.runtime.controller.meta import BadInput, ControllerInfo
 
 Keyframe = tuple[float, float]
@@ -33,39 +35,120 @@ def advance(spec: ActionSpec, x: int, y: int, h: int, stance: str, step: str, tu
     return wx, wy, h2, "right" if stance == "left" else "left", crossed
 
 
-def keyframes(info: ControllerInfo, node: int, spec: ActionSpec,
-              inputs: Mapping[str, object], limit: int) -> list[Keyframe]:
+@dataclass(frozen=True)
+class Preview:
+    """The keyframes the planner commands after the executing action, nominal outcomes
+    assumed, and why the preview ends: ``"limit"`` (as many as asked for), ``"crossing"``
+    (the last step — the executing one when ``keyframes`` is empty — wraps into the next
+    cell through ``side``), ``"stand"`` (the planner stands next, at ``node``) or
+    ``"table"`` (no successor).  ``node`` is the node whose action is the last step and
+    ``inputs`` the discrete state that step leads to (crossing flags cleared)."""
+
+    keyframes: list[Keyframe]
+    end: str
+    node: int
+    inputs: dict[str, object]
+    side: str | None = None
+
+
+def walk(info: ControllerInfo, node: int, spec: ActionSpec, inputs: Mapping[str, object],
+         limit: int) -> Preview:
     """Up to ``limit`` keyframes (d, Δθ) the planner commands after the action of ``node``,
-    which is executed from the discrete state in ``inputs`` (the planner's own input names)."""
+    which is executed from the discrete state in ``inputs`` (the planner's own input names),
+    and where the preview ends."""
     steps = dict(spec.steps)
     turns = {n: th for n, _, th in spec.turns}
     cur = dict(inputs)
     out: list[Keyframe] = []
     action = info.outputs_of(node)
-    while len(out) < limit:
+    while True:
         step, turn = str(action["step"]), str(action["turn"])
         if step == "stand":
-            break
-        x, y, h, stance, crossed = advance(spec, int(str(cur["x"])), int(str(cur["y"])),
-                                           int(str(cur["heading"])), str(cur["stance"]),
-                                           step, turn)
-        if crossed:
-            break
+            return Preview(out, "stand", node, cur)
+        x0, y0 = int(str(cur["x"])), int(str(cur["y"]))
+        x, y, h, stance, crossed = advance(spec, x0, y0, int(str(cur["heading"])),
+                                           str(cur["stance"]), step, turn)
         cur.update(x=x, y=y, heading=h, stance=stance, t_nd="nominal", lateral="none")
         for flag in ("wrap_x", "wrap_y"):  # crossing flags, where the game has them
             if flag in cur:
                 cur[flag] = "none"
+        if crossed:
+            return Preview(out, "crossing", node, cur, spec.fine.crossing(x0, y0, x, y))
+        if len(out) >= limit:
+            return Preview(out, "limit", node, cur)
         try:
             succ = info.successor(node, info.input_code(cur))
         except BadInput:
-            break
+            return Preview(out, "table", node, cur)
         if succ is None:
-            break
-        node, action = succ, info.outputs_of(succ)
+            return Preview(out, "table", node, cur)
+        action = info.outputs_of(succ)
         if str(action["step"]) == "stand":
-            break
+            return Preview(out, "stand", succ, cur)
+        node = succ
         out.append((steps[str(action["step"])], turns[str(action["turn"])]))
-    return out
+
+
+def keyframes(info: ControllerInfo, node: int, spec: ActionSpec,
+              inputs: Mapping[str, object], limit: int) -> list[Keyframe]:
+    """Up to ``limit`` keyframes (d, Δθ) the planner commands after the action of ``node``,
+    which is executed from the discrete state in ``inputs`` (the planner's own input names)."""
+    return walk(info, node, spec, inputs, limit).keyframes
+
+
+def after_stand(info: ControllerInfo, pv: Preview, spec: ActionSpec,
+                requests: Sequence[str], terrain: str | None, limit: int,
+                stands: int = 4) -> list[tuple[Keyframe, ...]]:
+    """The keyframes the planner may command after standing where ``pv`` ends: at a crossing,
+    one sequence for every navigation request in ``requests`` the planner answers with a
+    stand (``terrain``: the next cell's profile, in worlds with stairs); before a stand, the
+    walk that follows it.  A request of stop stands until the navigation planner names an
+    exit: every exit but the U-turn is tried then.  Futures that walk on without standing
+    are not included (the horizon pads those with straight steps)."""
+    base = dict(pv.inputs)
+    starts: list[tuple[int, dict[str, object], bool]] = []
+    if pv.end == "crossing" and pv.side is not None:
+        for req in requests:
+            cur = dict(base, req=req, prev=pv.side)
+            if "terrain" in cur and terrain is not None:
+                cur["terrain"] = terrain
+            if "wrap_x" in cur:
+                cur["wrap_x"] = pv.side if pv.side in ("east", "west") else "none"
+                cur["wrap_y"] = pv.side if pv.side in ("north", "south") else "none"
+            try:
+                succ = info.successor(pv.node, info.input_code(cur))
+            except BadInput:
+                continue
+            if succ is None or str(info.outputs_of(succ)["step"]) != "stand":
+                continue
+            for flag in ("wrap_x", "wrap_y"):
+                if flag in cur:
+                    cur[flag] = "none"
+            starts.append((succ, cur, True))
+    elif pv.end == "stand":
+        starts.append((pv.node, base, True))
+    out: list[tuple[Keyframe, ...]] = []
+    for node, cur, _ in starts:
+        reqs = [str(cur["req"])]
+        if reqs[0] == "stop":
+            back = OPPOSITE.get(str(cur["prev"]))
+            reqs = [r for r in SIDES if r != back]
+        for req in reqs:
+            inp = dict(cur, req=req)
+            n = node
+            for _ in range(stands):
+                ahead = after(info, n, spec, inp, limit)
+                if ahead:
+                    out.append(tuple(ahead))
+                    break
+                try:
+                    succ = info.successor(n, info.input_code(inp))
+                except BadInput:
+                    break
+                if succ is None:
+                    break
+                n = succ
+    return sorted(set(out))
 
 
 def after(info: ControllerInfo, node: int, spec: ActionSpec, inputs: Mapping[str, object],

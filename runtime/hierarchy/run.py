@@ -115,6 +115,7 @@ class Hierarchy:
         self.spec = planners.spec
         self.rng = random.Random(config.seed)
         self.log = RunLog(config.seed)
+        self._request_cache: dict[object, list[str]] = {}
 
     # -- geometry ---------------------------------------------------------------------------
     def world(self, cell: tuple[int, int], col: float, row: float) -> tuple[float, float]:
@@ -166,6 +167,46 @@ class Hierarchy:
                 self.log.navigation_steps += 1
                 return out
         raise AssumptionViolation("no obstacle move satisfies the navigation assumptions")
+
+    def _requests(self, nav: Controller, obs: Mapping[str, tuple[int, int]]) -> list[str]:
+        """Every request the navigation planner may make at its next step: its answer to each
+        obstacle move its assumptions allow (what :meth:`_nav_step` picks one of at random)."""
+        key = (nav.node, tuple(sorted(obs.items())))
+        if key in self._request_cache:
+            return self._request_cache[key]
+        info = nav.info
+        names = [o.name for o in self.p.mission.obstacles]
+        combos: list[list[tuple[int, int]]] = [[]]
+        for n in names:
+            c = obs[n]
+            cand = [c] + [(c[0] + dx, c[1] + dy) for dx, dy in DELTA.values()]
+            cand = [q for q in cand if self.grid.contains(q) and self.grid.kind(q) != "wall"]
+            combos = [k + [q] for k in combos for q in cand]
+        out: set[str] = set()
+        for combo in combos:
+            inputs = {f"{n}.{a}": q[i] for n, q in zip(names, combo, strict=True)
+                      for i, a in enumerate("xy")}
+            succ = info.successor(nav.node, info.input_code(inputs))
+            if succ is not None and info.trans[succ]:
+                out.add(str(info.outputs_of(succ)[f"{self.agent.name}.action"]))
+        self._request_cache[key] = sorted(out)
+        return self._request_cache[key]
+
+    def _restarts(self, pv: preview.Preview, nav: Controller,
+                  obs: Mapping[str, tuple[int, int]], cell: tuple[int, int]
+                  ) -> list[tuple[preview.Keyframe, ...]]:
+        """The walks the action planner may command after a stand where the preview ``pv``
+        ends (at a crossing: for every request the navigation planner may make there)."""
+        if pv.end not in ("crossing", "stand"):
+            return []
+        terrain = None
+        reqs: list[str] = []
+        if pv.end == "crossing" and pv.side is not None:
+            dcx, dcy = DELTA[pv.side]
+            nxt = (cell[0] + dcx, cell[1] + dcy)
+            terrain = self.spec.terrain.by_cell.get(nxt, FLAT)
+            reqs = self._requests(nav, obs)
+        return preview.after_stand(self.p.action.info, pv, self.spec, reqs, terrain, HORIZON)
 
     # -- the run ----------------------------------------------------------------------------
     def run(self, progress: Callable[[int, int], None] | None = None) -> RunLog:
@@ -241,9 +282,10 @@ class Hierarchy:
                         log.pushes += 1
                     target = self.world(cell, nx, ny)
                     ground = self._ground_at(cell, nx, ny)
-                    ahead = preview.keyframes(act.info, act.node, spec, given[-1], HORIZON - 1)
+                    pv = preview.walk(act.info, act.node, spec, given[-1], HORIZON - 1)
+                    restarts = self._restarts(pv, nav, obs, cell)
                     res = walker.step(steps_d[step], dtheta, heights[dz] / 1000.0, target, ground,
-                                      push, ahead)
+                                      push, pv.keyframes, restarts)
                     violations += res.violations
                     log.max_reach = max(log.max_reach, res.reach)
                     if res.recovery_shift:

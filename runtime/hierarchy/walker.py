@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from stride.runtime.hierarchy.choice import Choice, choice_at, choose
-from stride.runtime.locomotion import horizon
+from stride.runtime.locomotion import horizon, restart
 from stride.runtime.locomotion.keyframes import KeyframeParams
 from stride.runtime.locomotion.pipm import state_at
 from stride.runtime.locomotion.recovery import RecoveryError, recover
@@ -40,7 +40,7 @@ SAMPLES = 8
 """CoM samples per half step kept for the trajectory (figures, playback)."""
 HORIZON = 8
 """Keyframes (this one and the previewed ones) the apex velocities are planned over."""
-WEIGHT_SHIFTS = (0.05, 0.08, 0.11, 0.14, 0.17, 0.2)
+WEIGHT_SHIFTS = restart.WEIGHT_SHIFTS
 """|Δy2| (m) a standing keyframe may leave the CoM at beside the stance foot."""
 
 
@@ -109,6 +109,8 @@ class Walker:
     _dtheta: float = 0.0
     planned: horizon.HorizonPlan | None = None
     """The last horizon plan (None when the step fell back to the one-step choice)."""
+    settled: bool = False
+    """Whether the last plan leaves the robot where it can restart after a stand."""
 
     def stand(self, seconds: float) -> StepResult:
         """A standing keyframe: the CoM stays over the stance foot, velocity back to v_min."""
@@ -159,15 +161,29 @@ class Walker:
         self.dy1, self.dy2 = reach - dy2, dy2
         res.com[-1, 1:3] = self.apex[:2]
 
-    def decide(self, d: float, delta_theta: float,
-               preview: Sequence[horizon.Keyframe]) -> Choice | None:
+    def decide(self, d: float, delta_theta: float, preview: Sequence[horizon.Keyframe],
+               restarts: Sequence[tuple[horizon.Keyframe, ...]] = ()) -> Choice | None:
         """The next apex velocity of keyframe (d, Δθ): the first velocity of the least-λ safe
         velocity plan over it and the previewed keyframes (padded with straight steps to
         ``HORIZON``); the one-step choice when no velocity keeps b_safety even for this
-        keyframe."""
+        keyframe.  ``restarts``: the robot may stand after the last previewed keyframe and
+        then walk one of these sequences — the plan then prefers to leave the stance foot
+        where each of them can be walked from standing (:mod:`..locomotion.restart`); when
+        no plan does, the deepest plan without that preference is taken."""
         p = self.params
         ahead = padded([(d, delta_theta), *preview], HORIZON, d)
-        self.planned = horizon.plan(p, ahead, self.v_apex, self.dy1, self.dy2)
+        self.planned = None
+        if restarts and len(preview) + 1 < HORIZON:
+            futures = tuple(restarts)
+            settle = (len(preview), lambda y1, y2: restart.restartable(p, futures, y1, y2))
+            self.planned = horizon.plan(p, ahead, self.v_apex, self.dy1, self.dy2,
+                                        settle=settle)
+            self.settled = self.planned.complete
+        if self.planned is None or not self.planned.complete:
+            free = horizon.plan(p, ahead, self.v_apex, self.dy1, self.dy2)
+            if self.planned is None or free.depth > self.planned.depth:
+                self.planned = free
+                self.settled = False
         v = self.planned.best()
         if v is not None:
             c = choice_at(p, d, self.v_apex, self.dy1, self.dy2, delta_theta, v)
@@ -178,7 +194,8 @@ class Walker:
 
     def step(self, d: float, delta_theta: float, delta_z: float,
              waypoint: tuple[float, float], ground: float, push: Push | None = None,
-             preview: Sequence[horizon.Keyframe] = ()) -> StepResult:
+             preview: Sequence[horizon.Keyframe] = (),
+             restarts: Sequence[tuple[horizon.Keyframe, ...]] = ()) -> StepResult:
         """Execute one keyframe toward ``waypoint`` (world x, y of the fine cell's centre);
         ``ground`` is the terrain height where the foot lands; ``preview`` the keyframes the
         action planner will command next (nominal outcomes)."""
@@ -186,7 +203,7 @@ class Walker:
         violations: list[str] = []
         if not any(abs(delta_z - h) < 1e-6 for h in self.heights):
             violations.append(f"step height {delta_z:+.3f} m is not in the keyframe library")
-        dec = self.decide(d, delta_theta, preview)
+        dec = self.decide(d, delta_theta, preview, restarts)
         if dec is None:
             chk = check_transition(self.v_apex, p.v_apex_min, d, p.omega, delta_theta,
                                    self.dy2, p.v_switch_max)

@@ -23,7 +23,7 @@ first choice is dropped while it can still reach the end of the horizon.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TypeVar
 
@@ -62,9 +62,16 @@ class Layer:
     y2: np.ndarray
     cost: np.ndarray
     root: np.ndarray
+    parent: np.ndarray | None = None
+    """Index of each state's predecessor in the layer it was expanded from."""
 
     def __len__(self) -> int:
         return len(self.v)
+
+    def take(self, keep: np.ndarray) -> Layer:
+        """The states ``keep`` (a mask or indices) of this layer."""
+        return Layer(self.v[keep], self.y1[keep], self.y2[keep], self.cost[keep],
+                     self.root[keep], None if self.parent is None else self.parent[keep])
 
 
 def step_cost(p: KeyframeParams, dtheta: float, y1_c: np.ndarray, y2_c: np.ndarray,
@@ -111,7 +118,7 @@ def expand(p: KeyframeParams, layer: Layer, d: float, dtheta: float, first: bool
     rows, cols, y1, y2 = rows[keep], cols[keep], y1[keep], y2[keep]
     lam = step_cost(p, dtheta, layer.y1[rows], layer.y2[rows], y1, y2)
     root = cols.astype(np.int64) if first else layer.root[rows]
-    return Layer(vs[cols], y1, y2, layer.cost[rows] + lam, root)
+    return Layer(vs[cols], y1, y2, layer.cost[rows] + lam, root, rows.astype(np.int64))
 
 
 def _take(plan: T, keep: np.ndarray) -> T:
@@ -139,8 +146,7 @@ def prune(layer: Layer, beam: int) -> Layer:
     idx = idx[np.argsort(layer.cost[idx], kind="stable")]
     _, per_root = np.unique(layer.root[idx], return_index=True)
     chosen = np.union1d(idx[:beam], idx[per_root])
-    return Layer(layer.v[chosen], layer.y1[chosen], layer.y2[chosen], layer.cost[chosen],
-                 layer.root[chosen])
+    return layer.take(chosen)
 
 
 @dataclass(frozen=True)
@@ -164,16 +170,25 @@ class HorizonPlan:
         return min(self.first, key=lambda v: (self.first[v], v))
 
 
+Settle = tuple[int, Callable[[np.ndarray, np.ndarray], np.ndarray]]
+"""(i, keep): after keyframe ``i`` only the states (Δy1, Δy2) for which ``keep`` holds."""
+
+
 def plan(p: KeyframeParams, keyframes: Sequence[Keyframe], v_c: float, dy1_c: float,
-         dy2_c: float, beam: int = 48) -> HorizonPlan:
-    """Plan the apex velocities of ``keyframes`` from the apex (v_apex,c, Δy1,c, Δy2,c)."""
+         dy2_c: float, beam: int = 48, settle: Settle | None = None) -> HorizonPlan:
+    """Plan the apex velocities of ``keyframes`` from the apex (v_apex,c, Δy1,c, Δy2,c);
+    ``settle`` restricts the states after one keyframe (e.g. to those a walk can restart from
+    after a stand, :mod:`.restart`)."""
     vs = p.velocity_samples()
     layer = Layer(np.array([v_c]), np.array([dy1_c]), np.array([dy2_c]), np.zeros(1),
                   np.zeros(1, dtype=np.int64))
     last: dict[float, float] = {}
     depth = 0
     for i, (d, dtheta) in enumerate(keyframes):
-        nxt = prune(expand(p, layer, d, dtheta, first=i == 0), beam)
+        grown = expand(p, layer, d, dtheta, first=i == 0)
+        if settle is not None and settle[0] == i and len(grown):
+            grown = grown.take(np.asarray(settle[1](grown.y1, grown.y2), dtype=bool))
+        nxt = prune(grown, beam)
         if not len(nxt):
             break
         layer, depth = nxt, i + 1

@@ -206,9 +206,11 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     fine = spec.fine
     staired = len(spec.terrain.profiles) > 1
     # symbol order is code order, and strategy extraction answers with the least code: among
-    # the moves the strategy allows, no turn before a turn, standing and then the shortest
-    # step first (the library's steps are listed shortest first)
-    step_names = ("stand", *(n for n, _ in spec.steps))
+    # the moves the strategy allows, no turn before a turn, standing, then the library's
+    # middle step length and the others by their distance from it (a walk that keeps one
+    # step length is periodic; shortest-first mixed 0.21/0.38 m runs that the keyframe
+    # decision maker could not keep within b_safety: benchmarks/reports/action_planner.md)
+    step_names = ("stand", *gait_order(spec.steps))
     turn_names = (spec.none_turn, *(n for n, dh, _ in spec.turns if dh != 0))
     height_names = tuple(n for n, _ in spec.heights)
     env: ir.Owner = "env"
@@ -417,6 +419,15 @@ def _step_heights(ctx: LoweringContext, spec: ActionSpec, span: Span | None,
         rules += inside_rows(spec.fine.rows, spec.flat_height, dict(sorted(rows.items())))
     for formula, label in rules:
         ctx.sys_safety(formula, span, label)
+
+
+def gait_order(steps: tuple[tuple[str, float], ...]) -> tuple[str, ...]:
+    """The step lengths in the order strategy extraction prefers them: the middle one of the
+    library (the one the turning sequences are verified with, :mod:`stride.runtime.locomotion.
+    turning`), then by distance from it, the shorter first on ties."""
+    by_length = sorted(steps, key=lambda s: (s[1], s[0]))
+    mid = by_length[len(by_length) // 2][1]
+    return tuple(n for n, d in sorted(by_length, key=lambda s: (abs(s[1] - mid), s[1], s[0])))
 
 
 def heading_steps(delta_theta: float) -> int | None:

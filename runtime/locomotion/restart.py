@@ -1,0 +1,127 @@
+"""Which standing states a walk can restart from (thesis §3.3: sequences "based on discrete
+robot states that are known to meet the above constraints").
+
+A standing keyframe stops the robot: the apex velocity falls back to v_apex,min and the CoM
+shifts, in double support, to one of ``WEIGHT_SHIFTS`` beside the stance foot, while the feet —
+and so the stance foot's distance to the waypoint line, R = Δy1 + Δy2 (Definition 2.1.3) — stay
+where the last step put them.  Whether the keyframes the action planner commands after the
+stand can then be walked (every transition passing Theorems 2.1.1–2.1.2, every foot within
+b_safety of its waypoint) depends on R and the stance side only, and is decided here by the
+keyframe decision maker's own search (:func:`.horizon.plan`, run from every weight shift for
+a grid of R ``GRID`` m apart, all starts in one vectorised search), so that what the walk is
+told it can restart from is what it finds after the stand.
+
+The hierarchy asks before a step after which the robot may stand (the last step the action
+planner's preview shows before a stand or a crossing into the next cell): its velocity plan
+then prefers to leave the stance foot where every walk the action planner may command after
+the stand can be walked from (:func:`restartable`, the ``settle`` of :func:`.horizon.plan`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from stride.runtime.locomotion import horizon
+from stride.runtime.locomotion.keyframes import KeyframeParams
+
+WEIGHT_SHIFTS = (0.05, 0.08, 0.11, 0.14, 0.17, 0.2)
+"""|Δy2| (m) a standing keyframe may leave the CoM at beside the stance foot."""
+GRID = 0.01
+"""Spacing (m) of the foot-to-waypoint distances R decided (a state uses the nearest)."""
+
+
+def reach_grid(p: KeyframeParams) -> np.ndarray:
+    """The signed foot-to-waypoint distances R decided: −b_safety … b_safety."""
+    n = int(np.floor(p.b_safety / GRID + 1e-9))
+    return np.arange(-n, n + 1) * GRID
+
+
+def _prune_groups(layer: horizon.Layer, group: np.ndarray, beam: int
+                  ) -> tuple[horizon.Layer, np.ndarray]:
+    """:func:`.horizon.prune` applied to every group of states on its own (one group per
+    starting state): near-identical states merged, then per group the ``beam`` cheapest
+    and the cheapest of every first-step velocity."""
+    kv = np.round(layer.v / horizon.MERGE[0]).astype(np.int64)
+    k1 = np.round(layer.y1 / horizon.MERGE[1]).astype(np.int64)
+    k2 = np.round(layer.y2 / horizon.MERGE[2]).astype(np.int64)
+    order = np.lexsort((layer.cost, k2, k1, kv, layer.root, group))
+    cols = [a[order] for a in (group, layer.root, kv, k1, k2)]
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = np.any([c[1:] != c[:-1] for c in cols], axis=0)
+    idx = order[first]
+    idx = idx[np.lexsort((layer.cost[idx], group[idx]))]
+    g = group[idx]
+    start = np.r_[0, np.nonzero(g[1:] != g[:-1])[0] + 1]
+    rank = np.arange(len(idx)) - np.repeat(start, np.diff(np.r_[start, len(idx)]))
+    keep = rank < beam
+    by_root = np.lexsort((layer.cost[idx], layer.root[idx], g))
+    gr, rr = g[by_root], layer.root[idx][by_root]
+    head = np.ones(len(by_root), dtype=bool)
+    head[1:] = (gr[1:] != gr[:-1]) | (rr[1:] != rr[:-1])
+    keep[by_root[head]] = True
+    chosen = np.sort(idx[keep])
+    return layer.take(chosen), group[chosen]
+
+
+def walkable_from(p: KeyframeParams, keyframes: Sequence[horizon.Keyframe], v: np.ndarray,
+                  y1: np.ndarray, y2: np.ndarray, beam: int = 48) -> np.ndarray:
+    """For every starting apex (v, Δy1, Δy2): does :func:`.horizon.plan` (same beam) find a
+    complete plan over ``keyframes``?  All starts are searched together."""
+    n = len(v)
+    layer = horizon.Layer(np.asarray(v, dtype=float), np.asarray(y1, dtype=float),
+                          np.asarray(y2, dtype=float), np.zeros(n), np.zeros(n, dtype=np.int64))
+    group = np.arange(n)
+    for i, (d, dtheta) in enumerate(keyframes):
+        grown = horizon.expand(p, layer, d, dtheta, first=i == 0)
+        if not len(grown) or grown.parent is None:
+            return np.zeros(n, dtype=bool)
+        layer, group = _prune_groups(grown, group[grown.parent], beam)
+    alive = np.zeros(n, dtype=bool)
+    alive[group] = True
+    return alive
+
+
+_MEMO: dict[tuple[KeyframeParams, tuple[horizon.Keyframe, ...], int], dict[int, bool]] = {}
+
+
+def restarts_from(p: KeyframeParams, keyframes: tuple[horizon.Keyframe, ...], side: int,
+                  ks: Sequence[int]) -> np.ndarray:
+    """Can ``keyframes`` be walked from standing with the stance foot on ``side`` (+1: Δy2 >
+    0, the foot right of the CoM) at the foot-to-waypoint distances R = ``reach_grid(p)[k]``
+    for k in ``ks``?  True when some weight shift has a complete plan; memoised per process
+    (the weight shifts nearest Δy2,d are tried first, a grid point is decided by its first
+    success)."""
+    memo = _MEMO.setdefault((p, keyframes, side), {})
+    todo = sorted({int(k) for k in ks} - set(memo))
+    for m in sorted(WEIGHT_SHIFTS, key=lambda w: (abs(w - p.delta_y2_d), w)):
+        if not todo:
+            break
+        r = reach_grid(p)[todo]
+        y2 = np.full(len(todo), side * m)
+        ok = walkable_from(p, keyframes, np.full(len(todo), p.v_apex_min), r - y2, y2)
+        for k, good in zip(todo, ok.tolist(), strict=True):
+            if good:
+                memo[k] = True
+        todo = [k for k in todo if k not in memo]
+    for k in todo:
+        memo[k] = False
+    return np.array([memo[int(k)] for k in ks], dtype=bool)
+
+
+def restartable(p: KeyframeParams, futures: Sequence[tuple[horizon.Keyframe, ...]],
+                y1: np.ndarray, y2: np.ndarray) -> np.ndarray:
+    """Which states (Δy1, Δy2) could stand and then walk every one of ``futures`` (the
+    keyframes after the stand, one sequence per walk the action planner may command)."""
+    ok = np.ones(len(y1), dtype=bool)
+    if not futures:
+        return ok
+    rs = reach_grid(p)
+    idx = np.clip(np.round((y1 + y2 - rs[0]) / GRID).astype(np.int64), 0, len(rs) - 1)
+    side = np.where(y2 > 0.0, 1, -1)
+    for seq in futures:
+        for s in (1, -1):
+            here = (side == s) & ok
+            if here.any():
+                ok[here] = restarts_from(p, tuple(seq), s, idx[here].tolist())
+    return ok
