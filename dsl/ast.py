@@ -173,6 +173,10 @@ class KeyframesDecl:
     """``corrections turns|straight``: where the action planner's environment may shift the
     waypoint laterally (§3.6.2): on the last step of a turn only (``turns``), or also on a
     straight step at a cardinal heading that follows a nominal step (``straight``)."""
+    gait: Name | None = None
+    """``gait middle|shortest``: which step length the action planner's controller prefers
+    among its winning moves — the library's middle one and those nearest it (``middle``) or
+    the shortest (``shortest``)."""
 
 
 @dataclass(frozen=True)

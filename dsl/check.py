@@ -390,6 +390,8 @@ class Checker:
                 kwargs["turn_start"] = kd.turn_start.text
             if kd.corrections is not None:
                 kwargs["corrections"] = kd.corrections.text
+            if kd.gait is not None:
+                kwargs["gait"] = kd.gait.text
             lib = KeyframeLibrary(name=kd.name.text, **kwargs)  # type: ignore[arg-type]
             report = verify_library(lib)
             self._turn_starts(kd, report)

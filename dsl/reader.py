@@ -515,8 +515,9 @@ class Reader:
         entries: list[ast.KeyframeEntry] = []
         turn_start: list[ast.Name] = []
         corrections: list[ast.Name] = []
+        gait: list[ast.Name] = []
         valid = (*self._SCALARS, "v_apex", *self._LISTS, "lateral", "cost", "turn_start",
-                 "corrections")
+                 "corrections", "gait")
         for node in self._block(stmt, "keyframe parameters (thesis Table 3.2)"):
             if isinstance(node, Formula):
                 self._formula_not_allowed(node, "a keyframes block")
@@ -550,6 +551,8 @@ class Reader:
                     turn_start.append(c.keyword("away", "both"))
                 elif kw == "corrections":
                     corrections.append(c.keyword("turns", "straight"))
+                elif kw == "gait":
+                    gait.append(c.keyword("middle", "shortest"))
                 elif kw in ("lateral", "cost"):
                     steering = False
                     while True:
@@ -576,9 +579,12 @@ class Reader:
         if len(corrections) > 1:
             self.bag.error("corrections is given twice", corrections[1].span,
                            notes=[Note("first given here", corrections[0].span)])
+        if len(gait) > 1:
+            self.bag.error("gait is given twice", gait[1].span,
+                           notes=[Note("first given here", gait[0].span)])
         self.mission.keyframes.append(ast.KeyframesDecl(
             name, stmt.span, tuple(entries), turn_start[0] if turn_start else None,
-            corrections[0] if corrections else None))
+            corrections[0] if corrections else None, gait[0] if gait else None))
 
     # -- raw games --------------------------------------------------------------------------
     def _game(self, stmt: Statement) -> None:

@@ -186,3 +186,78 @@ def test_a_cached_planner_is_recertified_against_the_current_game(compiled) -> N
     renamed = dataclasses.replace(game.variables[0], name="renamed")
     other = dataclasses.replace(game, variables=(renamed, *game.variables[1:]), _index={})
     assert machine_of(compiled.action.info, other) is None
+
+
+def test_the_walks_after_a_stand_are_what_the_action_planner_commands(compiled) -> None:
+    """preview.walk says where a preview ends; after a crossing that the planner answers with a
+    stand, preview.after_stand gives the walk it then commands (stepped here: same request,
+    nominal outcomes) — what the keyframe decision maker plans the stand for."""
+    from stride.runtime.controller import load
+    from stride.runtime.hierarchy import preview
+
+    spec = compiled.spec
+    info = compiled.action.info
+    steps, turns = dict(spec.steps), {n: th for n, _, th in spec.turns}
+    staired = "terrain" in {v.name for v in info.inputs}
+    checked = 0
+    for req in ("east", "south"):
+        ctrl = load(info.path, "python")
+        x, y, h = spec.start
+        cur: dict[str, object] = {"x": x, "y": y, "heading": h, "stance": "left",
+                                  "t_nd": "nominal", "lateral": "none", "req": "stop",
+                                  "prev": spec.start_side}
+        if staired:
+            cur["terrain"] = spec.start_terrain
+        out = ctrl.init(spec.with_crossings(None, cur))
+        cur["req"] = req
+        last = spec.with_crossings(None, cur)
+        for _ in range(60):
+            if str(out["step"]) == "stand":
+                out = ctrl.step(spec.with_crossings(last, cur))
+                continue
+            pv = preview.walk(info, ctrl.node, spec, last, 4)
+            assert pv.end in ("limit", "crossing", "stand", "table")
+            if pv.end != "crossing":
+                x2, y2, h2, st, _ = preview.advance(
+                    spec, int(str(cur["x"])), int(str(cur["y"])), int(str(cur["heading"])),
+                    str(cur["stance"]), str(out["step"]), str(out["turn"]))
+                cur.update(x=x2, y=y2, heading=h2, stance=st)
+                last = spec.with_crossings(last, cur)
+                out = ctrl.step(last)
+                continue
+            # walk the previewed steps up to the crossing, then cross with the same request
+            for i in range(len(pv.keyframes) + 1):
+                x2, y2, h2, st, _ = preview.advance(
+                    spec, int(str(cur["x"])), int(str(cur["y"])), int(str(cur["heading"])),
+                    str(cur["stance"]), str(out["step"]), str(out["turn"]))
+                cur.update(x=x2, y=y2, heading=h2, stance=st)
+                if i < len(pv.keyframes):
+                    last = spec.with_crossings(last, cur)
+                    out = ctrl.step(last)
+            assert pv.side is not None
+            cur.update(prev=pv.side)
+            futures = preview.after_stand(info, pv, spec, [req], spec.start_terrain
+                                          if staired else None, 8)
+            out = ctrl.step(spec.with_crossings(last, cur))
+            last = spec.with_crossings(last, cur)
+            if str(out["step"]) != "stand":
+                assert futures == []  # walked on: no stand to plan for
+                break
+            while str(out["step"]) == "stand":
+                last = dict(last, wrap_x="none", wrap_y="none")
+                out = ctrl.step(last)
+            walked = []
+            while len(walked) < len(futures[0]) and str(out["step"]) != "stand":
+                walked.append((steps[str(out["step"])], turns[str(out["turn"])]))
+                x2, y2, h2, st, crossed = preview.advance(
+                    spec, int(str(last["x"])), int(str(last["y"])), int(str(last["heading"])),
+                    str(last["stance"]), str(out["step"]), str(out["turn"]))
+                if crossed:
+                    break
+                last = dict(last, x=x2, y=y2, heading=h2, stance=st, wrap_x="none",
+                            wrap_y="none")
+                out = ctrl.step(last)
+            assert futures == [tuple(walked)]
+            checked += 1
+            break
+    assert checked > 0

@@ -47,6 +47,10 @@ class RunConfig:
     """Probability of a sagittal push on a straight step (recovery path of eq. 3.3)."""
     push_gain: tuple[float, float] = (0.6, 1.6)
     stand_seconds: float = 0.5
+    plan_stands: bool = True
+    """Plan each step for a stand the action planner may command after the preview's last
+    keyframe (:mod:`stride.runtime.locomotion.restart`); False: as before issue #8's
+    session 4, the preview padded with straight steps only (benchmarks compare both)."""
 
 
 @dataclass
@@ -197,7 +201,7 @@ class Hierarchy:
                   ) -> list[tuple[preview.Keyframe, ...]]:
         """The walks the action planner may command after a stand where the preview ``pv``
         ends (at a crossing: for every request the navigation planner may make there)."""
-        if pv.end not in ("crossing", "stand"):
+        if not self.cfg.plan_stands or pv.end not in ("crossing", "stand"):
             return []
         terrain = None
         reqs: list[str] = []

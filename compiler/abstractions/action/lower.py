@@ -117,6 +117,10 @@ class ActionSpec:
     """``turns``: a lateral waypoint correction only on the step that completes a turn;
     ``straight`` (the keyframes block's ``corrections straight``): also on a straight step at a
     cardinal heading right after a nominal step (on flat ground when the world has stairs)."""
+    gait: str = "middle"
+    """Which step length the extracted controller prefers among its winning moves: ``middle``
+    (the library's middle one, then by distance from it: :func:`gait_order`) or
+    ``shortest``; the game is the same either way."""
 
     @property
     def none_turn(self) -> str:
@@ -206,11 +210,13 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     fine = spec.fine
     staired = len(spec.terrain.profiles) > 1
     # symbol order is code order, and strategy extraction answers with the least code: among
-    # the moves the strategy allows, no turn before a turn, standing, then the library's
-    # middle step length and the others by their distance from it (a walk that keeps one
-    # step length is periodic; shortest-first mixed 0.21/0.38 m runs that the keyframe
-    # decision maker could not keep within b_safety: benchmarks/reports/action_planner.md)
-    step_names = ("stand", *gait_order(spec.steps))
+    # the moves the strategy allows, no turn before a turn, standing, then (gait middle, the
+    # default) the library's middle step length and the others by their distance from it —
+    # a walk that keeps one step length is periodic, where shortest-first mixed 0.21/0.38 m
+    # runs the keyframe decision maker could not keep within b_safety (measured:
+    # benchmarks/reports/action_planner.md) — or (gait shortest) the shortest first
+    step_names = ("stand", *(gait_order(spec.steps) if spec.gait == "middle"
+                             else tuple(n for n, _ in spec.steps)))
     turn_names = (spec.none_turn, *(n for n, dh, _ in spec.turns if dh != 0))
     height_names = tuple(n for n, _ in spec.heights)
     env: ir.Owner = "env"
@@ -422,12 +428,12 @@ def _step_heights(ctx: LoweringContext, spec: ActionSpec, span: Span | None,
 
 
 def gait_order(steps: tuple[tuple[str, float], ...]) -> tuple[str, ...]:
-    """The step lengths in the order strategy extraction prefers them: the middle one of the
-    library (the one the turning sequences are verified with, :mod:`stride.runtime.locomotion.
-    turning`), then by distance from it, the shorter first on ties."""
+    """The step lengths in the order strategy extraction prefers them (``gait middle``): the
+    library's middle one (the one its turning sequences are checked with,
+    ``stride.runtime.locomotion.turning``), then by distance from it, the shorter on ties."""
     by_length = sorted(steps, key=lambda s: (s[1], s[0]))
     mid = by_length[len(by_length) // 2][1]
-    return tuple(n for n, d in sorted(by_length, key=lambda s: (abs(s[1] - mid), s[1], s[0])))
+    return tuple(n for n, _ in sorted(by_length, key=lambda s: (abs(s[1] - mid), s[1], s[0])))
 
 
 def heading_steps(delta_theta: float) -> int | None:
