@@ -24,11 +24,14 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from stride.compiler.machine import Machine
     from stride.dsl.check import Mission
+    from stride.runtime.hierarchy import Planners
+    from stride.runtime.hierarchy.run import RunLog
 
 ROOT = Path(__file__).resolve().parent.parent
 MISSION = ROOT / "examples" / "ch3_pick_and_place.stride"
 THESIS_NAV, THESIS_ACT, SLUGS_ACT, SLUGS_CPU = 20_545, 21_447, 14_379, 460.0
 FIGURE = ROOT / "benchmarks" / "reports" / "action_planner_synthesis.png"
+WALKS = ROOT / "benchmarks" / "reports" / "action_planner_figure_3_4a.png"
 ENCODING_NOTE = """Before issue #8's encoding (crossings as the environment's wrap flags, the step
 height decided with the action: `compiler/abstractions/action/{motion,heights}.py`), side by side in
 one process (`python -m benchmarks.action_planner --before flat|stairs`; the direct encoding
@@ -176,13 +179,14 @@ def main(quick: bool = False) -> str:
                      "controllers")
         compile_both = time.perf_counter() - t0
         runs = []
-        for seed in range(3):
-            t0 = time.perf_counter()
+        for seed in SEEDS:
+            t0, c0 = time.perf_counter(), time.process_time()
             log = run(p, RunConfig(steps=200, seed=seed))
-            wall = time.perf_counter() - t0
-            runs.append((seed, log, wall))
+            runs.append((seed, log, time.perf_counter() - t0, time.process_time() - c0))
+        gaits = [] if quick else _gaits(Path(tmp), p)
     authors = _authors_spec(quick)
-    rate = statistics.median(lg.steps / w for _, lg, w in runs)
+    rate = statistics.median(lg.steps / w for _, lg, w, _ in runs)
+    inside = sum(1 for _, lg, _, _ in runs if lg.ok)
     worst = max(r.wall for _, r in rows)
     _figure(rows, FIGURE)
     lines += ["## Targets", "",
@@ -191,8 +195,12 @@ def main(quick: bool = False) -> str:
                           for label, r in rows)
               + f" (target < 20 s: {'met' if worst < 20 else 'NOT met'}; SLUGS {SLUGS_CPU:.0f} s "
               "CPU on the authors' spec)",
-              f"- simulated walking: {rate:.0f} steps per wall second (target ≥ 100: "
-              f"{'met' if rate >= 100 else 'NOT met'})", ""]
+              f"- simulated walking: {rate:.0f} steps per wall second, median of {len(runs)} "
+              f"paths (target ≥ 100: {'met' if rate >= 100 else 'NOT met'})",
+              f"- every walking step inside the safety criteria (Theorems 2.1.1–2.1.2, "
+              f"b_safety), no collision: {inside} of {len(runs)} paths ("
+              + ", ".join(f"seed {sd}: {lg.over_b_safety} beyond b_safety"
+                          for sd, lg, _, _ in runs if lg.over_b_safety) + ")", ""]
     lines += [f"## Action planner synthesis (median of {repeats}, one process, this machine; "
               "wall seconds per phase of the median run)", "",
               "| game | total (wall) | CPU | nodes | edges | certified | " +
@@ -224,15 +232,88 @@ def main(quick: bool = False) -> str:
               f"Both planners compiled in {compile_both:.1f} s for the runs below.", "",
               "## Simulated pick-and-place runs (200 high-level actions each, no rendering)", "",
               "| seed | steps | turns | waypoint corrections | pushes | visits | collisions | "
-              "safety violations | steps over b_safety | steps/s |",
-              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for seed, lg, wall in runs:
+              "safety violations | steps over b_safety | steps/s | steps/CPU s |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for seed, lg, wall, cpu in runs:
         lines.append(f"| {seed} | {lg.steps} | {lg.turns} | {lg.corrections} | {lg.pushes} | "
                      f"{lg.visits} | {len(lg.collisions)} | {len(lg.violations)} | "
-                     f"{lg.over_b_safety} | {lg.steps / wall:.0f} |")
+                     f"{lg.over_b_safety} | {lg.steps / wall:.0f} | {lg.steps / cpu:.0f} |")
     lines += ["", "Thesis Table 3.1: 200 steps / 9 turns / 4 corrections, 260 / 17 / 12, "
-              "500 / 29 / 22.", ""]
+              "500 / 29 / 22. The first path also fills the per-process table of standing "
+              "states the walks restart from (`runtime/locomotion/restart.py`), so it is the "
+              "slowest.", ""]
+    if not quick:
+        from stride.runtime.hierarchy.plot import figure
+
+        figure(p.mission, [lg for _, lg, _, _ in runs[:3]], WALKS)
+        lines += [f"![Figure 3.4(a): CoM, feet and the coarse abstraction, seeds "
+                  f"{runs[0][0]}–{runs[2][0]}]({WALKS.name})", "",
+                  "(the first three paths above, drawn by `runtime/hierarchy/plot.py` as "
+                  "`stride simulate` draws its `figure_3_4a.png`)", ""]
+    if gaits:
+        lines += _gait_lines(gaits)
     return "\n".join(lines)
+
+
+SEEDS = tuple(range(6))
+"""The obstacle paths walked (as `stride simulate --paths 6`)."""
+
+
+Gait = tuple[str, int, list[tuple[int, "RunLog", float]]]
+
+
+def _gaits(tmp: Path, after: Planners) -> list[Gait]:
+    """Before/after issue #8's session 4 in one process: the chapter 3 action planner
+    extracted with ``gait shortest`` walked without planning for stands, and the current
+    one (``gait middle``, stands planned for) — nodes and every path's log with its CPU
+    seconds."""
+    from stride.runtime.hierarchy import RunConfig, planners, run
+
+    d = tmp / "gait_shortest"
+    d.mkdir()
+    path = d / MISSION.name
+    path.write_text(MISSION.read_text().replace("  turn_start away",
+                                                "  gait shortest\n  turn_start away", 1))
+    before = planners(path, d / "controllers")
+    out: list[Gait] = []
+    for label, p, stands in (("before: gait shortest, stands not planned", before, False),
+                             ("after: gait middle, stands planned", after, True)):
+        logs = []
+        for seed in SEEDS:
+            c1 = time.process_time()
+            log = run(p, RunConfig(steps=200, seed=seed, plan_stands=stands))
+            logs.append((seed, log, time.process_time() - c1))
+        out.append((label, p.nodes["action"], logs))
+    return out
+
+
+def _gait_lines(gaits: list[Gait]) -> list[str]:
+    lines = ["## Before / after: the gait the action planner prefers, stands planned for", "",
+             "Measured side by side in this run (200 actions per path, pushes as "
+             "`stride simulate`): the chapter 3 action planner extracted with `gait shortest` "
+             "(as before: among winning moves the shortest step) and walked with the preview "
+             "padded by straight steps only, against the current one (`gait middle`: the "
+             "library's middle step length first; the keyframe decision maker plans each "
+             "step for a stand the action planner may command after a crossing or before a "
+             "standing keyframe, `runtime/locomotion/restart.py`). Same game, same solver "
+             "and certifier; both machines certified.", "",
+             "| variant | action nodes | seed | turns | corrections | collisions | "
+             "violations | steps > b_safety | steps/CPU s |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for label, nodes, logs in gaits:
+        for seed, lg, cpu in logs:
+            lines.append(f"| {label} | {nodes:,} | {seed} | {lg.turns} | {lg.corrections} | "
+                         f"{len(lg.collisions)} | {len(lg.violations)} | {lg.over_b_safety} | "
+                         f"{lg.steps / cpu:.0f} |")
+    lines.append("")
+    for label, _, logs in gaits:
+        over = [lg.over_b_safety for _, lg, _ in logs]
+        coll = sum(len(lg.collisions) for _, lg, _ in logs)
+        rate = statistics.median(lg.steps / c for _, lg, c in logs)
+        lines.append(f"* {label}: {sum(over)} steps beyond b_safety over {len(over)} paths "
+                     f"(median {statistics.median(over):g} per path), {coll} collisions, "
+                     f"median {rate:.0f} steps per CPU second.")
+    return lines + [""]
 
 
 def before_after(game: str) -> None:

@@ -142,19 +142,17 @@ class Walker:
             sep = abs(float(np.dot(np.subtract(self.feet[self.stance][:2], other[0][:2]), nrm)))
         else:
             sep = math.inf
-        best: tuple[tuple[int, float, float], float] | None = None
         ahead = padded(preview, HORIZON, p.step_lengths[len(p.step_lengths) // 2])
-        for m in WEIGHT_SHIFTS:
-            if m > sep + 1e-9:
-                continue
-            pl = horizon.plan(p, ahead, p.v_apex_min, reach - s * m, s * m)
-            v = pl.best()
-            key = (-pl.depth, pl.first[v] if v is not None else math.inf, abs(m - p.delta_y2_d))
-            if best is None or key < best[0]:
-                best = (key, m)
-        if best is None:
+        shifts = [m for m in WEIGHT_SHIFTS if m <= sep + 1e-9]
+        if not shifts:
             return
-        dy2 = s * best[1]
+        m = np.asarray(shifts)
+        # every weight shift's plan at once (restart.search: horizon.plan from each start)
+        depth, cost = restart.search(p, ahead, np.full(len(m), p.v_apex_min), reach - s * m,
+                                     s * m)
+        k = min(range(len(m)), key=lambda i: (-int(depth[i]), float(cost[i]),
+                                              abs(shifts[i] - p.delta_y2_d)))
+        dy2 = s * shifts[k]
         shift = (dy2 - self.dy2) * nrm
         x, y, z = self.apex
         self.apex = (x + float(shift[0]), y + float(shift[1]), z)

@@ -42,44 +42,66 @@ def _prune_groups(layer: horizon.Layer, group: np.ndarray, beam: int
     """:func:`.horizon.prune` applied to every group of states on its own (one group per
     starting state): near-identical states merged, then per group the ``beam`` cheapest
     and the cheapest of every first-step velocity."""
-    kv = np.round(layer.v / horizon.MERGE[0]).astype(np.int64)
-    k1 = np.round(layer.y1 / horizon.MERGE[1]).astype(np.int64)
-    k2 = np.round(layer.y2 / horizon.MERGE[2]).astype(np.int64)
-    order = np.lexsort((layer.cost, k2, k1, kv, layer.root, group))
-    cols = [a[order] for a in (group, layer.root, kv, k1, k2)]
+    kv = np.maximum(np.round(layer.v / horizon.MERGE[0]).astype(np.int64), 0)
+    k1 = np.clip(np.round(layer.y1 / horizon.MERGE[1]).astype(np.int64) + 2048, 0, 4095)
+    k2 = np.clip(np.round(layer.y2 / horizon.MERGE[2]).astype(np.int64) + 2048, 0, 4095)
+    bits_root = max(int(layer.root.max()), 1).bit_length()
+    bits_v = max(int(kv.max()), 1).bit_length()
+    assert max(int(group.max()), 1).bit_length() + bits_root + bits_v + 24 < 63
+    by_root = (group << bits_root) | layer.root                        # (group, first v)
+    key = (((by_root << bits_v) | kv) << 24) | (k1 << 12) | k2         # … and merge cell
+    order = np.lexsort((layer.cost, key))
+    k = key[order]
     first = np.ones(len(order), dtype=bool)
-    first[1:] = np.any([c[1:] != c[:-1] for c in cols], axis=0)
+    first[1:] = k[1:] != k[:-1]
     idx = order[first]
     idx = idx[np.lexsort((layer.cost[idx], group[idx]))]
     g = group[idx]
     start = np.r_[0, np.nonzero(g[1:] != g[:-1])[0] + 1]
     rank = np.arange(len(idx)) - np.repeat(start, np.diff(np.r_[start, len(idx)]))
     keep = rank < beam
-    by_root = np.lexsort((layer.cost[idx], layer.root[idx], g))
-    gr, rr = g[by_root], layer.root[idx][by_root]
-    head = np.ones(len(by_root), dtype=bool)
-    head[1:] = (gr[1:] != gr[:-1]) | (rr[1:] != rr[:-1])
-    keep[by_root[head]] = True
+    rr = by_root[idx]
+    head_order = np.lexsort((layer.cost[idx], rr))
+    h = rr[head_order]
+    head = np.ones(len(head_order), dtype=bool)
+    head[1:] = h[1:] != h[:-1]
+    keep[head_order[head]] = True
     chosen = np.sort(idx[keep])
     return layer.take(chosen), group[chosen]
+
+
+def search(p: KeyframeParams, keyframes: Sequence[horizon.Keyframe], v: np.ndarray,
+           y1: np.ndarray, y2: np.ndarray, beam: int = 48) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`.horizon.plan` (same beam) from every starting apex (v, Δy1, Δy2) at once: per
+    start, how many of ``keyframes`` its plan reaches and the least cost there (summed λ plus
+    the terminal cost: what :meth:`.horizon.HorizonPlan.best` ranks; inf when it reaches
+    none)."""
+    n = len(v)
+    layer = horizon.Layer(np.asarray(v, dtype=float), np.asarray(y1, dtype=float),
+                          np.asarray(y2, dtype=float), np.zeros(n), np.zeros(n, dtype=np.int64))
+    group = np.arange(n)
+    depth = np.zeros(n, dtype=np.int64)
+    best = np.full(n, np.inf)
+    target = p.delta_y1_d + p.delta_y2_d
+    for i, (d, dtheta) in enumerate(keyframes):
+        grown = horizon.expand(p, layer, d, dtheta, first=i == 0)
+        if not len(grown) or grown.parent is None:
+            break
+        layer, group = _prune_groups(grown, group[grown.parent], beam)
+        alive = np.unique(group)
+        depth[alive] = i + 1
+        total = layer.cost + horizon.TERMINAL_WEIGHT * np.abs(np.abs(layer.y1 + layer.y2)
+                                                              - target)
+        best[alive] = np.inf
+        np.minimum.at(best, group, total)
+    return depth, best
 
 
 def walkable_from(p: KeyframeParams, keyframes: Sequence[horizon.Keyframe], v: np.ndarray,
                   y1: np.ndarray, y2: np.ndarray, beam: int = 48) -> np.ndarray:
     """For every starting apex (v, Δy1, Δy2): does :func:`.horizon.plan` (same beam) find a
     complete plan over ``keyframes``?  All starts are searched together."""
-    n = len(v)
-    layer = horizon.Layer(np.asarray(v, dtype=float), np.asarray(y1, dtype=float),
-                          np.asarray(y2, dtype=float), np.zeros(n), np.zeros(n, dtype=np.int64))
-    group = np.arange(n)
-    for i, (d, dtheta) in enumerate(keyframes):
-        grown = horizon.expand(p, layer, d, dtheta, first=i == 0)
-        if not len(grown) or grown.parent is None:
-            return np.zeros(n, dtype=bool)
-        layer, group = _prune_groups(grown, group[grown.parent], beam)
-    alive = np.zeros(n, dtype=bool)
-    alive[group] = True
-    return alive
+    return search(p, keyframes, v, y1, y2, beam)[0] == len(keyframes)
 
 
 _MEMO: dict[tuple[KeyframeParams, tuple[horizon.Keyframe, ...], int], dict[int, bool]] = {}
