@@ -22,7 +22,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from stride.compiler.bdd.protocol import Function
-from stride.compiler.encode import SymbolicGame
+from stride.compiler.encode import SymbolicGame, code_value
 from stride.compiler.ir import InitSemantics, Value
 from stride.compiler.machine import Machine
 from stride.compiler.solve import Solution
@@ -142,6 +142,11 @@ class Extractor:
         self._suffixes: dict[tuple[Function, int], list[tuple[bool, ...]]] = {}
         """The input walk's memo: the satisfying suffixes of a cofactor from bit k on."""
         self._pick_memo: dict[Function, tuple[bool, ...]] = {}
+        self._answer_memo: dict[tuple[Function, Function, tuple[bool, ...]],
+                                tuple[tuple[bool, ...], bool]] = {}
+        """Per (options, towards, input): the answer and whether it reaches the goal.  Nodes
+        share few distinct cofactored (options, towards) pairs (254 for 24,998 nodes on the
+        two-obstacle joint belief game), so most answers are looked up, not computed."""
         self._input_records: dict[tuple[bool, ...], _Input] = {}
 
     def _key_by(self, key: object, support: frozenset[int], second: bool) -> None:
@@ -276,15 +281,22 @@ class Extractor:
     def _answer(self, options: Function, towards: Function, goal: int, inp: _Input
                 ) -> tuple[tuple[bool, ...], int]:
         """The system's answer to ``inp`` (values of the s′ bits) and the next memory."""
-        mgr = self.mgr
-        # towards ⊆ options, so a preferred move settles the answer without ``here``
-        preferred = mgr.and_exists(towards, inp.cube, self.env_next_varset)
-        if preferred != mgr.false:
-            return self._pick(preferred), (goal + 1) % len(self.entries)
-        here = mgr.and_exists(options, inp.cube, self.env_next_varset)
-        if here == mgr.false:
-            raise _no_answer()
-        return self._pick(here), goal
+        memo_key = (options, towards, inp.key)
+        found = self._answer_memo.get(memo_key)
+        if found is None:
+            mgr = self.mgr
+            # towards ⊆ options, so a preferred move settles the answer without ``here``
+            preferred = mgr.and_exists(towards, inp.cube, self.env_next_varset)
+            if preferred != mgr.false:
+                found = (self._pick(preferred), True)
+            else:
+                here = mgr.and_exists(options, inp.cube, self.env_next_varset)
+                if here == mgr.false:
+                    raise _no_answer()
+                found = (self._pick(here), False)
+            self._answer_memo[memo_key] = found
+        answer, reached = found
+        return answer, (goal + 1) % len(self.entries) if reached else goal
 
     def initial_states(self) -> list[dict[int, bool]]:
         sym, mgr = self.sym, self.mgr
@@ -346,15 +358,11 @@ class Extractor:
             done += 1
             if progress and done % 2000 == 0:
                 progress(f"strategy extraction: {done} nodes expanded, {len(queue)} queued")
-        names = [v.name for v in sym.game.variables]
         machine = Machine(
             variables=sym.game.variables,
             inputs=tuple(self.env_names),
             outputs=tuple(self.sys_names),
-            values=tuple(
-                tuple(sym.decode(dict(zip(cur_bits, s, strict=True)), names).values())
-                for s in states
-            ),
+            values=self._decode_states(cur_bits, states),
             goal=tuple(goals),
             edges=tuple(tuple((inp.label, succ) for inp, succ in
                               sorted(e, key=lambda x: x[0].order)) for e in edges),
@@ -364,6 +372,23 @@ class Extractor:
         if progress:
             progress(f"strategy: {stats.nodes} nodes, {stats.edges} edges in {stats.seconds:.2f} s")
         return machine, stats
+
+
+    def _decode_states(self, cur_bits: list[int], states: list[tuple[bool, ...]]
+                       ) -> tuple[tuple[Value, ...], ...]:
+        """Every node's valuation, as :meth:`SymbolicGame.decode` of its bits (the same
+        values), with each variable's bit positions looked up once for all nodes."""
+        position = {b: k for k, b in enumerate(cur_bits)}
+        layout = []
+        for v in self.sym.game.variables:
+            vb = self.sym.bits[v.name]
+            layout.append((v.domain, v.domain.size() - 1,
+                           tuple((position[b], 1 << k) for k, b in enumerate(vb.cur))))
+        return tuple(
+            tuple(code_value(dom, min(sum(w for pos, w in weights if s[pos]), top))
+                  for dom, top, weights in layout)
+            for s in states
+        )
 
 
 def minimise(machine: Machine) -> Machine:
