@@ -111,6 +111,8 @@ class Walker:
     """The last horizon plan (None when the step fell back to the one-step choice)."""
     settled: bool = False
     """Whether the last plan leaves the robot where it can restart after a stand."""
+    _unsettled: tuple[tuple[horizon.Keyframe, ...], ...] = ()
+    """The futures the last step could not settle for."""
 
     def stand(self, seconds: float) -> StepResult:
         """A standing keyframe: the CoM stays over the stance foot, velocity back to v_min."""
@@ -171,12 +173,15 @@ class Walker:
         p = self.params
         ahead = padded([(d, delta_theta), *preview], HORIZON, d)
         self.planned = None
-        if restarts and len(preview) + 1 < HORIZON:
-            futures = tuple(restarts)
+        futures = tuple(restarts)
+        if futures and len(preview) + 1 < HORIZON and futures != self._unsettled:
             settle = (len(preview), lambda y1, y2: restart.restartable(p, futures, y1, y2))
             self.planned = horizon.plan(p, ahead, self.v_apex, self.dy1, self.dy2,
                                         settle=settle)
             self.settled = self.planned.complete
+            # a walk that cannot settle for these futures is not asked again while they
+            # stay the same (it is one step further on and had the whole horizon to do it)
+            self._unsettled = () if self.settled else futures
         if self.planned is None or not self.planned.complete:
             free = horizon.plan(p, ahead, self.v_apex, self.dy1, self.dy2)
             if self.planned is None or free.depth > self.planned.depth:
