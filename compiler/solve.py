@@ -223,18 +223,23 @@ def solve(
                     # warm start: Z only shrinks, so last iteration's X for (j, x_ring, i)
                     # bounds this one from above (the rings before it are monotone in Z)
                     bound = previous_x.get((j, x_ring, i), z) & z
+                    # states where Ji holds and the environment can avoid live are never in X
+                    # (X ∧ Ji ⊆ cpre(live) when Ji reads current bits only): they leave the
+                    # bound before the first step, the largest one, instead of after it
+                    lost = free_of_next[i]
+                    if lost:
+                        bound = bound & ~(a & escape)
                     x = bound
-                    # states where Ji holds and the environment can avoid live: never in X
-                    lost = a & escape if free_of_next[i] else None
                     while True:
                         stats.x_iterations += 1
                         rest = sym.prime(x & ~y)
                         if free_of_sys_next[i]:
                             # Stay = ∃s′. (ρs ∧ ¬Ji ∧ X′) = ¬Ji ∧ ∃s′. (ρs ∧ X′)
                             succ = sym.sys_trans.exists_and(rest)
-                            if lost is not None:
-                                # ∃e′. (ρe ∧ ¬Lp ∧ (Ji ∨ ¬S)) = (Ji ∧ ∃e′. ρe ∧ ¬Lp) ∨ …
-                                new_x = ~(lost | env_rel.exists_and(~succ)) & bound
+                            if lost:
+                                # ∃e′. (ρe ∧ ¬Lp ∧ (Ji ∨ ¬S)) = (Ji ∧ ∃e′. ρe ∧ ¬Lp) ∨ …,
+                                # and the bound excludes the first part already
+                                new_x = ~env_rel.exists_and(~succ) & bound
                             else:
                                 new_x = ~env_rel.exists_and(~(not_a & succ)) & bound
                         else:
