@@ -101,7 +101,7 @@ def walkable_from(p: KeyframeParams, keyframes: Sequence[horizon.Keyframe], v: n
                   y1: np.ndarray, y2: np.ndarray, beam: int = 48) -> np.ndarray:
     """For every starting apex (v, Δy1, Δy2): does :func:`.horizon.plan` (same beam) find a
     complete plan over ``keyframes``?  All starts are searched together."""
-    return search(p, keyframes, v, y1, y2, beam)[0] == len(keyframes)
+    return np.asarray(search(p, keyframes, v, y1, y2, beam)[0] == len(keyframes), dtype=bool)
 
 
 _MEMO: dict[tuple[KeyframeParams, tuple[horizon.Keyframe, ...], int], dict[int, bool]] = {}
