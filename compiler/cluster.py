@@ -13,7 +13,7 @@ never built.
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 from stride.compiler.bdd.protocol import Function, Manager, VarSet
@@ -85,15 +85,19 @@ class Clusters:
             self._supports = [self.mgr.support(p) for p in self.parts]
         return self._supports
 
-    def exists_and(self, target: Function, deadline: float | None = None) -> Function:
+    def exists_and(self, target: Function, deadline: float | None = None,
+                   stop: Callable[[], bool] | None = None) -> Function:
         """∃Q. (ρ ∧ target) by early quantification.  With ``deadline`` (a
-        :func:`time.process_time` value) :class:`OutOfTime` is raised once it has passed,
-        checked after every cluster's product, so one product bounds the overshoot."""
+        :func:`time.process_time` value) :class:`OutOfTime` is raised once it has passed, and
+        with ``stop`` once it returns true, checked after every cluster's product, so one
+        product bounds the overshoot."""
         mgr = self.mgr
         f = target if self._first is None else mgr.exists(target, self._first)
         for part, q in zip(self.parts, self._schedule, strict=True):
             f = mgr.and_exists(part, f, q)
             if deadline is not None and time.process_time() > deadline:
+                raise OutOfTime
+            if stop is not None and stop():
                 raise OutOfTime
         return f
 

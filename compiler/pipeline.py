@@ -139,6 +139,11 @@ class SiftSearch:
         self.cancel()
         return levels
 
+    def done(self) -> bool:
+        """The search has ended (found an order, failed or was killed): :meth:`result` would
+        not wait."""
+        return bool(self._receiver.poll(0)) or not self._proc.is_alive()
+
     def cancel(self) -> None:
         if self._proc.is_alive():
             self._proc.kill()
@@ -194,10 +199,14 @@ def encode_ordered(
     search = early or SiftSearch(game, SIFT_SECONDS)
     # Smaller relations do not mean faster fixpoints (on grid worlds the sifted order is
     # smaller and ten times slower): race both orders on the solver's own first steps, in CPU
-    # seconds (wall clock depends on the load).  The static probe runs while the child sifts.
+    # seconds (wall clock depends on the load).  The static probe runs while the child sifts,
+    # and stops early when the child is done first (see _decide).
     try:
         # bounded (the two-obstacle belief game's static probe: ~50 CPU s unbounded)
-        static_s = probe_seconds(sym, budget=STATIC_PROBE_SECONDS)
+        static_s, stopped = probe_seconds(sym, budget=STATIC_PROBE_SECONDS,
+                                          stop=search.done), False
+    except ProbeStopped as early_stop:
+        static_s, stopped = early_stop.seconds, True
     except BaseException:
         search.cancel()
         raise
@@ -208,13 +217,44 @@ def encode_ordered(
         return sym
     fresh = make_manager(mgr.name, reordering=reordering)
     sifted = encode(game, fresh, levels=found, progress=progress)
-    sifted_s = probe_seconds(sifted, budget=static_s / SIFT_MARGIN)
+    return _decide(sym, sifted, static_s, stopped, progress)
+
+
+def _decide(static: SymbolicGame, sifted: SymbolicGame, static_s: float, stopped: bool,
+            progress: Progress | None) -> SymbolicGame:
+    """The order race's verdict: the sifted order when its probe is :data:`SIFT_MARGIN` times
+    faster than the static one's.  A static probe that used up its budget (infinite) loses to
+    any sifted order without probing it (the sifted probe would be unbounded and finish).  A
+    static probe ``stopped`` when the sifting child was done took more than ``static_s``: the
+    sifted order wins when its probe beats that by the margin; otherwise both probes run again
+    in full, from scratch (no cached reachable states), so the verdict is always the one of the
+    plain race."""
+    inf = float("inf")
+    sifted_s: float | None = None
+    if stopped:
+        sifted_s = probe_seconds(sifted, budget=static_s / SIFT_MARGIN)
+        if sifted_s != inf:
+            if progress:
+                progress(f"order race: static > {static_s:.3f} s (stopped: the sifting was "
+                         f"done), sifted {sifted_s:.3f} s CPU over {PROBE_STEPS} fixpoint steps")
+            return sifted
+        static.reach = sifted.reach = None
+        static_s = probe_seconds(static, budget=STATIC_PROBE_SECONDS)
+        sifted_s = None
+    if sifted_s is None and static_s != inf:
+        sifted_s = probe_seconds(sifted, budget=static_s / SIFT_MARGIN)
     if progress:
-        shown = f"{sifted_s:.3f} s" if sifted_s != float("inf") else \
-            f"> {static_s / SIFT_MARGIN:.3f} s"
-        progress(f"order race: static {static_s:.3f} s, sifted {shown} CPU "
-                 f"over {PROBE_STEPS} fixpoint steps")
-    return sifted if sifted_s * SIFT_MARGIN < static_s else sym
+        if sifted_s is None:
+            progress(f"order race: static > {STATIC_PROBE_SECONDS:.3f} s CPU over "
+                     f"{PROBE_STEPS} fixpoint steps; keeping the sifted order")
+        else:
+            limit = static_s / SIFT_MARGIN
+            shown = f"{sifted_s:.3f} s" if sifted_s != inf else f"> {limit:.3f} s"
+            progress(f"order race: static {static_s:.3f} s, sifted {shown} CPU "
+                     f"over {PROBE_STEPS} fixpoint steps")
+    if sifted_s is None:
+        return sifted
+    return sifted if sifted_s * SIFT_MARGIN < static_s else static
 
 
 STATIC_PROBE_SECONDS = SIFT_SECONDS
@@ -252,35 +292,56 @@ for ``reordering=True`` and for the oxidd → cudd fallback.  (Grid worlds with 
 about twice as slow without it: 16 → 32 CPU s at N = 12.)"""
 
 
+class ProbeStopped(Exception):
+    """:func:`probe_seconds` was stopped by its ``stop`` callback after ``seconds`` CPU
+    seconds, within its budget."""
+
+    def __init__(self, seconds: float) -> None:
+        super().__init__(f"probe stopped after {seconds:.3f} CPU s")
+        self.seconds = seconds
+
+
 def probe_seconds(sym: SymbolicGame, steps: int = PROBE_STEPS,
-                  budget: float | None = None) -> float:
+                  budget: float | None = None,
+                  stop: Callable[[], bool] | None = None) -> float:
     """The CPU seconds of the reachable states and the first ``steps`` steps of the solver's
     first X fixpoint (goal 0, ring 0, assumption 0): a cheap sample of the real work under an
     order.  Infinite once more than ``budget`` CPU seconds have gone (checked between image
     steps of the reachable states and between the cluster products of every step, so one
-    product bounds the overshoot: a single step of a bad order can take tens of seconds)."""
+    product bounds the overshoot: a single step of a bad order can take tens of seconds).
+    Raises :class:`ProbeStopped` when ``stop()``, checked at the same points, returns true
+    first."""
     from stride.compiler.cluster import OutOfTime
     from stride.compiler.solve import cpre, reachable_states
 
     t0 = time.process_time()
     deadline = None if budget is None else t0 + budget
-    z = reachable_states(sym, deadline, clock=time.process_time)
-    if z is None:
+
+    def out_of_time() -> float:
+        elapsed = time.process_time() - t0
+        if (budget is None or elapsed <= budget) and stop is not None and stop():
+            raise ProbeStopped(elapsed)
         return float("inf")
+
+    z = reachable_states(sym, deadline, clock=time.process_time, stop=stop)
+    if z is None:
+        return out_of_time()
     reach_goal = sym.sys_live[0] & sym.prime(z)
     not_a = ~sym.env_live[0]
     x = z
     for _ in range(steps):
+        if (deadline is not None and time.process_time() > deadline) or (
+                stop is not None and stop()):
+            return out_of_time()
         try:
-            new_x = cpre(sym, reach_goal | (not_a & sym.prime(x)), deadline) & z
+            new_x = cpre(sym, reach_goal | (not_a & sym.prime(x)), deadline, stop) & z
         except OutOfTime:
-            return float("inf")
+            return out_of_time()
         if new_x == x:
             break
         x = new_x
-        if deadline is not None and time.process_time() > deadline:
-            return float("inf")
-    return time.process_time() - t0
+    elapsed = time.process_time() - t0
+    return elapsed if budget is None or elapsed <= budget else float("inf")
 
 
 def check(

@@ -74,11 +74,13 @@ class Solution:
         return len(self.sym.sys_live)
 
 
-def cpre(sym: SymbolicGame, target: Function, deadline: float | None = None) -> Function:
-    """∀e′. (ρe → ∃s′. (ρs ∧ target)) = ¬∃e′. (ρe ∧ ¬∃s′. (ρs ∧ target)).  ``deadline``: see
-    :meth:`Clusters.exists_and` (raises :class:`~stride.compiler.cluster.OutOfTime`)."""
-    a = sym.sys_trans.exists_and(target, deadline)
-    return ~sym.env_trans.exists_and(~a, deadline)
+def cpre(sym: SymbolicGame, target: Function, deadline: float | None = None,
+         stop: Callable[[], bool] | None = None) -> Function:
+    """∀e′. (ρe → ∃s′. (ρs ∧ target)) = ¬∃e′. (ρe ∧ ¬∃s′. (ρs ∧ target)).  ``deadline``,
+    ``stop``: see :meth:`Clusters.exists_and` (raises
+    :class:`~stride.compiler.cluster.OutOfTime`)."""
+    a = sym.sys_trans.exists_and(target, deadline, stop)
+    return ~sym.env_trans.exists_and(~a, deadline, stop)
 
 
 def winning_initial(sym: SymbolicGame, winning: Function, semantics: InitSemantics) -> bool:
@@ -93,10 +95,12 @@ def winning_initial(sym: SymbolicGame, winning: Function, semantics: InitSemanti
 
 
 def reachable_states(sym: SymbolicGame, deadline: float | None = None,
-                     clock: Callable[[], float] = time.perf_counter) -> Function | None:
+                     clock: Callable[[], float] = time.perf_counter,
+                     stop: Callable[[], bool] | None = None) -> Function | None:
     """μR. (θe ∧ θs) ∨ post(R), post(R) = (∃V. R ∧ ρe ∧ ρs)[V′ ↦ V]: every state some play
     from an initial state can visit, whoever moves.  ``None`` once ``clock()`` passes
-    ``deadline`` (checked between image steps).  Computed once per game (cached)."""
+    ``deadline`` or ``stop()`` returns true (checked between image steps).  Computed once per
+    game (cached)."""
     if sym.reach is not None:
         return sym.reach
     mgr = sym.mgr
@@ -123,7 +127,7 @@ def reachable_states(sym: SymbolicGame, deadline: float | None = None,
         post = sym.unprime(f)
         frontier = post & ~reach
         reach = reach | post
-        if deadline is not None and clock() > deadline:
+        if (deadline is not None and clock() > deadline) or (stop is not None and stop()):
             return None
     sym.reach = reach
     return reach
