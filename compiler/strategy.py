@@ -23,10 +23,12 @@ from dataclasses import dataclass
 
 from stride.compiler.bdd.protocol import Function
 from stride.compiler.encode import SymbolicGame, code_value
-from stride.compiler.ir import InitSemantics, Value
+from stride.compiler.ir import BoolDomain, EnumDomain, InitSemantics, IntDomain, Value
 from stride.compiler.machine import Machine
 from stride.compiler.solve import Solution
 from stride.dsl.diagnostics import Diagnostic, StrideError
+
+Domain = BoolDomain | IntDomain | EnumDomain
 
 
 @dataclass
@@ -148,6 +150,15 @@ class Extractor:
         share few distinct cofactored (options, towards) pairs (254 for 24,998 nodes on the
         two-obstacle joint belief game), so most answers are looked up, not computed."""
         self._input_records: dict[tuple[bool, ...], _Input] = {}
+        self.entry_found = -1
+        self._label_layout = self._layout(self.env_names, self.env_next_bits, primed=True)
+        """How an input's label is decoded from its env′ bits (as :meth:`_decode_states`)."""
+        self._cube_memo: dict[tuple[tuple[int, ...], tuple[bool, ...]], Function] = {}
+        """χ of one variable's bits (by position in a bit list) at given values, and of every
+        prefix of a state's variables: nodes and inputs share most variables' values, so a
+        cube costs a few conjunctions instead of one per bit."""
+        self._groups: dict[int, list[tuple[int, int, tuple[int, ...], tuple[int, ...]]]] = {}
+        """Per bit list (by id), its variables' slices."""
 
     def _key_by(self, key: object, support: frozenset[int], second: bool) -> None:
         """Key the cofactors of function ``key``, which mentions no current bit outside
@@ -172,9 +183,10 @@ class Extractor:
         """The record of one input (env′ bits, most significant first), made once."""
         found = self._input_records.get(key)
         if found is None:
-            inp = dict(zip(self.env_next_bits, key, strict=True))
-            label = tuple(self.sym.decode(inp, self.env_names, primed=True).values())
-            found = _Input(key, self._cube(inp), label, _sort_key(label))
+            label = tuple(code_value(dom, min(sum(w for pos, w in weights if key[pos]), top))
+                          for dom, top, weights in self._label_layout)
+            found = _Input(key, self._state_cube(self.env_next_bits, key), label,
+                           _sort_key(label))
             self._input_records[key] = found
         return found
 
@@ -192,8 +204,11 @@ class Extractor:
         false, and_exists = self.mgr.false, self.mgr.and_exists
         low_lit, high_lit, var = self.env_next_literals[k]
         out: list[tuple[bool, ...]] = []
-        for value, lit in ((False, low_lit), (True, high_lit)):
-            g = and_exists(f, lit, var)
+        low = and_exists(f, low_lit, var)
+        # f's low cofactor is f itself only when f does not mention the bit: then so is the
+        # high one, and both values extend the same suffixes
+        high = f if low == f else and_exists(f, high_lit, var)
+        for value, g in ((False, low), (True, high)):
             if g != false:
                 out += [(value, *rest) for rest in self._walk(g, k + 1)]
         self._suffixes[memo_key] = out
@@ -204,6 +219,35 @@ class Extractor:
         cube = self.mgr.true
         for b, val in assignment.items():
             cube = cube & self.literals[b][val]
+        return cube
+
+    def _state_cube(self, bits: list[int], values: tuple[bool, ...]) -> Function:
+        """χ of ``bits`` (a list of whole variables, each most significant bit first, as
+        :func:`bits_msb_first`) at ``values``: the same function as :meth:`_cube`, built from
+        each variable's value cube and memoised per prefix of variables."""
+        groups = self._groups.get(id(bits))
+        if groups is None:
+            groups, k = [], 0
+            by_bit = {b: name for name, vb in self.sym.bits.items() for b in (*vb.cur, *vb.nxt)}
+            while k < len(bits):
+                j = k
+                while j < len(bits) and by_bit[bits[j]] == by_bit[bits[k]]:
+                    j += 1
+                groups.append((k, j, tuple(bits[:j]), tuple(bits[k:j])))
+                k = j
+            self._groups[id(bits)] = groups
+        memo, cube = self._cube_memo, self.mgr.true
+        for k, j, prefix, own in groups:
+            key = (prefix, values[:j])
+            found = memo.get(key)
+            if found is None:
+                part_key = (own, values[k:j])
+                part = memo.get(part_key)
+                if part is None:
+                    part = self._cube(dict(zip(own, values[k:j], strict=True)))
+                    memo[part_key] = part
+                found = memo[key] = cube & part
+            cube = found
         return cube
 
     def _at(self, key: object, f: Function, state: dict[int, bool],
@@ -231,17 +275,29 @@ class Extractor:
             self._second[(key, values, env_values)] = out
         return out
 
-    def _entry(self, goal: int, state: dict[int, bool], chi_env: Function) -> int:
+    def _entry(self, goal: int, state: dict[int, bool], chi_env: Function,
+               hint: int | None = None) -> int:
         """The first strategy entry of ``goal`` whose states include the node's state (the
-        least i whose prefix union holds there: binary search, the prefixes only grow)."""
+        least i whose prefix union holds there: binary search, the prefixes only grow).
+        ``hint``, an index to try first (the entry of the node's parent, less one: moves go to
+        lower rings), only narrows the search; the answer is the same."""
         covers, false = self.covers[goal], self.mgr.false
 
         def holds(i: int) -> bool:
             return bool(self._at(("cover", goal, i), covers[i], state, chi_env) != false)
 
-        if not covers or not holds(len(covers) - 1):
+        if not covers:
             raise _no_answer()
         lo, hi = 0, len(covers) - 1
+        if hint is not None and 0 <= hint < hi and holds(hint):
+            if hint == 0 or not holds(hint - 1):
+                return hint
+            hi = hint - 1  # the union holds at hi: search below
+        else:
+            if hint is not None and 0 <= hint < hi:
+                lo = hint + 1
+            if not holds(hi):
+                raise _no_answer()
         while lo < hi:
             mid = (lo + hi) // 2
             if not holds(mid):
@@ -250,18 +306,21 @@ class Extractor:
                 hi = mid
         return lo
 
-    def _moves(self, state: dict[int, bool], goal: int) -> tuple[Function, Function, Function]:
+    def _moves(self, state: dict[int, bool], goal: int, hint: int | None = None
+               ) -> tuple[Function, Function, Function]:
         """For one node: the inputs ρe allows (over e′), and the moves its strategy entry
         allows and those that reach Gj ∧ Z′ (over e′ and s′), all cofactored by the state
-        (:meth:`_at`), so that one input's answer is a cofactor by the input alone."""
+        (:meth:`_at`), so that one input's answer is a cofactor by the input alone.  The
+        node's strategy entry is left in ``self.entry_found`` (``hint``: see :meth:`_entry`)."""
         mgr = self.mgr
-        chi_env = self._cube({b: state[b] for b in self.env_cur_bits})
+        chi_env = self._state_cube(self.env_cur_bits,
+                                   tuple(state[b] for b in self.env_cur_bits))
         allowed = mgr.true
         for k, part in enumerate(self.sym.env_trans.parts):
             allowed = allowed & self._at(("env", k), part, state, chi_env)
         if allowed == mgr.false:  # no input, so nothing to answer
             return allowed, allowed, allowed
-        entry = self._entry(goal, state, chi_env)
+        entry = self.entry_found = self._entry(goal, state, chi_env, hint)
         options = self._at(("entry", goal, entry), self.entries[goal][entry][1], state, chi_env)
         for k, part in enumerate(self.sym.sys_trans.parts):
             options = options & self._at(("sys", k), part, state, chi_env)
@@ -324,9 +383,12 @@ class Extractor:
         states: list[tuple[bool, ...]] = []
         goals: list[int] = []
         edges: list[list[tuple[_Input, int]]] = []
+        hints: list[int | None] = []
+        """Per node, the strategy entry to try first: its first parent's, less one, when the
+        parent pursued the same goal (a search hint only, see :meth:`_entry`)."""
         queue: deque[int] = deque()
 
-        def node(bits: tuple[bool, ...], goal: int) -> int:
+        def node(bits: tuple[bool, ...], goal: int, hint: int | None = None) -> int:
             key = (bits, goal)
             found = index.get(key)
             if found is not None:
@@ -335,6 +397,7 @@ class Extractor:
             index[key] = n
             states.append(bits)
             goals.append(goal)
+            hints.append(hint)
             edges.append([])
             queue.append(n)
             if limit is not None and n >= limit:
@@ -350,11 +413,13 @@ class Extractor:
             n = queue.popleft()
             goal = goals[n]
             allowed, options, towards = self._moves(dict(zip(cur_bits, states[n],
-                                                             strict=True)), goal)
+                                                             strict=True)), goal, hints[n])
+            hint = self.entry_found - 1
             out = edges[n]
             for inp in self._inputs(allowed):
                 answer, new_goal = self._answer(options, towards, goal, inp)
-                out.append((inp, node(inp.key + answer, new_goal)))
+                out.append((inp, node(inp.key + answer, new_goal,
+                                      hint if new_goal == goal else None)))
             done += 1
             if progress and done % 2000 == 0:
                 progress(f"strategy extraction: {done} nodes expanded, {len(queue)} queued")
@@ -374,16 +439,26 @@ class Extractor:
         return machine, stats
 
 
+    def _layout(self, names: list[str], bits: list[int], primed: bool
+                ) -> list[tuple[Domain, int, tuple[tuple[int, int], ...]]]:
+        """Per variable of ``names``: its domain, its largest code, and for each of its
+        (current or next) bits the bit's position in ``bits`` and its weight in the code."""
+        position = {b: k for k, b in enumerate(bits)}
+        out = []
+        for name in names:
+            vb = self.sym.bits[name]
+            dom = vb.variable.domain
+            out.append((dom, dom.size() - 1,
+                        tuple((position[b], 1 << k)
+                              for k, b in enumerate(vb.nxt if primed else vb.cur))))
+        return out
+
     def _decode_states(self, cur_bits: list[int], states: list[tuple[bool, ...]]
                        ) -> tuple[tuple[Value, ...], ...]:
         """Every node's valuation, as :meth:`SymbolicGame.decode` of its bits (the same
         values), with each variable's bit positions looked up once for all nodes."""
-        position = {b: k for k, b in enumerate(cur_bits)}
-        layout = []
-        for v in self.sym.game.variables:
-            vb = self.sym.bits[v.name]
-            layout.append((v.domain, v.domain.size() - 1,
-                           tuple((position[b], 1 << k) for k, b in enumerate(vb.cur))))
+        layout = self._layout([v.name for v in self.sym.game.variables], cur_bits,
+                              primed=False)
         return tuple(
             tuple(code_value(dom, min(sum(w for pos, w in weights if s[pos]), top))
                   for dom, top, weights in layout)
