@@ -78,3 +78,22 @@ def test_settle_keeps_only_the_states_it_is_given() -> None:
 
     some = horizon.plan(P, seq, 0.3, 0.1, 0.14, settle=(3, near))
     assert some.complete and len(seen) == 1 and 0 < seen[0].sum() < len(seen[0])
+
+
+def test_the_table_is_kept_beside_the_planners(tmp_path, monkeypatch) -> None:
+    """save/load: a process that loads the table answers the decided states without searching
+    again (and the same way); a table written by other code, or a broken one, is not read."""
+    ks = [k_of(0.0), k_of(-0.27)]
+    want = restart.restarts_from(P, TURN, -1, ks)
+    path = restart.save(tmp_path)
+    first = path.read_bytes()
+    assert restart.save(tmp_path).read_bytes() == first  # same decisions, same bytes
+    monkeypatch.setattr(restart, "_MEMO", {})
+    monkeypatch.setattr(restart, "walkable_from", lambda *a, **k: pytest.fail("searched"))
+    assert restart.load(tmp_path) >= len(ks)
+    assert (restart.restarts_from(P, TURN, -1, ks) == want).all()
+    monkeypatch.setattr(restart, "_MEMO", {})
+    monkeypatch.setattr(restart, "code_digest", lambda: "other code")
+    assert restart.load(tmp_path) == 0 and not restart._MEMO
+    path.write_text("{not json", encoding="utf-8")
+    assert restart.load(tmp_path) == 0

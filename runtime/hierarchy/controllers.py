@@ -30,6 +30,7 @@ from stride.dsl.diagnostics import Diagnostic, StrideError
 from stride.runtime.controller import Controller, load
 from stride.runtime.controller.controller import Outputs
 from stride.runtime.controller.meta import ControllerError, ControllerInfo, read_info
+from stride.runtime.locomotion import restart
 
 Progress = Callable[[str], None]
 
@@ -43,6 +44,9 @@ class Planners:
     nodes: dict[str, int] = field(default_factory=dict)
     seconds: dict[str, float] = field(default_factory=dict)
     """Compile seconds per planner (empty when reused from the directory)."""
+    directory: Path | None = None
+    """Where the planners live; the walks' restart table is kept there too
+    (:mod:`stride.runtime.locomotion.restart`)."""
 
 
 class ActionController(Controller):
@@ -179,4 +183,5 @@ def planners(path: str | Path, directory: str | Path, backend: str = "python",
             ctrl = ActionController(ctrl, spec)
         result[role] = ctrl
         nodes[role] = ctrl.info.num_nodes
-    return Planners(mission, spec, result["navigation"], result["action"], nodes, seconds)
+    restart.load(out)
+    return Planners(mission, spec, result["navigation"], result["action"], nodes, seconds, out)

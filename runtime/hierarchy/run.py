@@ -31,6 +31,7 @@ from stride.runtime.controller import AssumptionViolation, Controller
 from stride.runtime.hierarchy import preview
 from stride.runtime.hierarchy.controllers import Planners
 from stride.runtime.hierarchy.walker import HORIZON, Push, StepResult, Walker
+from stride.runtime.locomotion import restart
 
 ROBOT_RADIUS = 0.35
 """Cassie's footprint radius about its CoM (m), for the continuous collision check."""
@@ -474,7 +475,13 @@ class Hierarchy:
 
 def run(planners: Planners, config: RunConfig,
         progress: Callable[[int, int], None] | None = None) -> RunLog:
-    return Hierarchy(planners, config).run(progress)
+    """One walk of the mission; the standing states it decided are kept with the planners
+    (:func:`.restart.save`) for the next process."""
+    known = restart.decided()
+    log = Hierarchy(planners, config).run(progress)
+    if planners.directory is not None and restart.decided() > known:
+        restart.save(planners.directory)
+    return log
 
 
 def opposite(side: str) -> str:

@@ -11,6 +11,11 @@ keyframe decision maker's own search (:func:`.horizon.plan`, run from every weig
 a grid of R ``GRID`` m apart, all starts in one vectorised search), so that what the walk is
 told it can restart from is what it finds after the stand.
 
+The decisions are memoised per process and kept beside the compiled planners
+(:func:`save`, :func:`load`: ``restart_table.json`` in the controllers directory, valid while
+this module, :mod:`.horizon` and :mod:`.keyframes` are unchanged), so a process that reuses
+the planners does not decide the same standing states again on its first walk.
+
 The hierarchy asks before a step after which the robot may stand (the last step the action
 planner's preview shows before a stand or a crossing into the next cell): its velocity plan
 then prefers to leave the stance foot where every walk the action planner may command after
@@ -19,11 +24,20 @@ the stand can be walked from (:func:`restartable`, the ``settle`` of :func:`.hor
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import json
+import os
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 from stride.runtime.locomotion import horizon
+from stride.runtime.locomotion import keyframes as keyframe_model
 from stride.runtime.locomotion.keyframes import KeyframeParams
+
+TABLE = "restart_table.json"
+"""The file :func:`save` writes in a planners' directory."""
 
 WEIGHT_SHIFTS = (0.05, 0.08, 0.11, 0.14, 0.17, 0.2)
 """|Δy2| (m) a standing keyframe may leave the CoM at beside the stance foot."""
@@ -147,3 +161,64 @@ def restartable(p: KeyframeParams, futures: Sequence[tuple[horizon.Keyframe, ...
             if here.any():
                 ok[here] = restarts_from(p, tuple(seq), s, idx[here].tolist())
     return ok
+
+
+def code_digest() -> str:
+    """A digest of the code the decisions come from (this module, the decision maker's search
+    and the keyframe model): a table written by other code is not loaded."""
+    h = hashlib.sha256()
+    for mod in (__file__, horizon.__file__, keyframe_model.__file__):
+        h.update(Path(mod).read_bytes())
+    return h.hexdigest()
+
+
+def _entries() -> list[dict[str, object]]:
+    out = []
+    for (p, kfs, side), memo in _MEMO.items():
+        out.append({"params": dataclasses.asdict(p), "keyframes": [list(k) for k in kfs],
+                    "side": side, "restartable": {str(k): memo[k] for k in sorted(memo)}})
+    return sorted(out, key=lambda e: json.dumps(e, sort_keys=True))
+
+
+def decided() -> int:
+    """How many (walk, side, R) decisions this process holds."""
+    return sum(len(m) for m in _MEMO.values())
+
+
+def save(directory: str | Path) -> Path:
+    """Write every decision this process holds (and those already in the file) to
+    ``directory/restart_table.json``, sorted (same decisions, same bytes); written to a
+    temporary file and renamed, so a concurrent reader sees the old or the new table."""
+    path = Path(directory) / TABLE
+    load(directory)
+    text = json.dumps({"code": code_digest(), "entries": _entries()}, indent=1,
+                      sort_keys=True) + "\n"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{TABLE}.{os.getpid()}")
+    tmp.write_text(text, encoding="utf-8")
+    tmp.replace(path)
+    return path
+
+
+def load(directory: str | Path) -> int:
+    """Add the decisions of ``directory/restart_table.json`` to this process' table; returns
+    how many were read (0 when the file is missing, unreadable or written by other code: it is
+    a cache, recomputed on demand)."""
+    path = Path(directory) / TABLE
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        if data.get("code") != code_digest():
+            return 0
+        read = 0
+        for e in data["entries"]:
+            params: dict[str, object] = {k: tuple(v) if isinstance(v, list) else v
+                                         for k, v in e["params"].items()}
+            p = KeyframeParams(**params)  # type: ignore[arg-type]
+            kfs = tuple((float(d), float(t)) for d, t in e["keyframes"])
+            memo = _MEMO.setdefault((p, kfs, int(e["side"])), {})
+            for k, good in e["restartable"].items():
+                memo.setdefault(int(k), bool(good))
+                read += 1
+        return read
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return 0
