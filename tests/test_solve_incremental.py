@@ -1,8 +1,9 @@
 """The solver's shortcuts against the textbook fixpoint, entry by entry.
 
-:func:`stride.compiler.solve.solve` keeps ∃s′. (ρs ∧ live) incrementally across a goal's rings,
-images only X ∖ Y in the X steps and removes an assumption's lost states (Ji ∧ escape) from
-the X bound before the first step.  None of these may change anything: the textbook solver
+:func:`stride.compiler.solve.solve` computes ∃s′. (ρs ∧ live) once per ring, grows Y by
+attractor rings while cpre(live) alone grows it, warm-starts the X fixpoints from the previous Z
+iteration and removes an assumption's lost states (Ji ∧ escape) from the X bound before the
+first step.  None of these may change anything: the textbook solver
 below recomputes every ring from scratch (no warm starts, full targets) and must give the same
 winning region and the same strategy entries — goal, ring, assumption, states and target, as
 BDDs — on random games and on the belief missions.
