@@ -21,6 +21,7 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
 from stride.compiler.bdd.protocol import Function
 from stride.compiler.encode import SymbolicGame, code_value
 from stride.compiler.ir import BoolDomain, EnumDomain, InitSemantics, IntDomain, Value
@@ -456,14 +457,22 @@ class Extractor:
     def _decode_states(self, cur_bits: list[int], states: list[tuple[bool, ...]]
                        ) -> tuple[tuple[Value, ...], ...]:
         """Every node's valuation, as :meth:`SymbolicGame.decode` of its bits (the same
-        values), with each variable's bit positions looked up once for all nodes."""
+        values): each variable's codes for all nodes at once, each distinct code decoded
+        once."""
         layout = self._layout([v.name for v in self.sym.game.variables], cur_bits,
                               primed=False)
-        return tuple(
-            tuple(code_value(dom, min(sum(w for pos, w in weights if s[pos]), top))
-                  for dom, top, weights in layout)
-            for s in states
-        )
+        if not states:
+            return ()
+        bits = np.array(states, dtype=np.int64).reshape(len(states), len(cur_bits))
+        columns: list[list[Value]] = []
+        for dom, top, weights in layout:
+            code = np.zeros(len(states), dtype=np.int64)
+            for pos, w in weights:
+                code += bits[:, pos] * w
+            distinct, where = np.unique(np.minimum(code, top), return_inverse=True)
+            values = [code_value(dom, int(c)) for c in distinct.tolist()]
+            columns.append([values[i] for i in where.reshape(-1).tolist()])
+        return tuple(zip(*columns, strict=True))
 
 
 def minimise(machine: Machine) -> Machine:
