@@ -178,6 +178,9 @@ def main(quick: bool = False) -> str:
         p = planners(world, (Path(tmp) if quick else ROOT / "out" / MISSION.stem) /
                      "controllers")
         compile_both = time.perf_counter() - t0
+        from stride.runtime.locomotion import restart
+
+        loaded = restart.decided()
         runs = []
         for seed in SEEDS:
             t0, c0 = time.perf_counter(), time.process_time()
@@ -239,9 +242,12 @@ def main(quick: bool = False) -> str:
                      f"{lg.visits} | {len(lg.collisions)} | {len(lg.violations)} | "
                      f"{lg.over_b_safety} | {lg.steps / wall:.0f} | {lg.steps / cpu:.0f} |")
     lines += ["", "Thesis Table 3.1: 200 steps / 9 turns / 4 corrections, 260 / 17 / 12, "
-              "500 / 29 / 22. The first path also fills the per-process table of standing "
-              "states the walks restart from (`runtime/locomotion/restart.py`), so it is the "
-              "slowest.", ""]
+              "500 / 29 / 22. The standing states the walks restart from "
+              "(`runtime/locomotion/restart.py`) are decided once and kept beside the planners "
+              f"(`restart_table.json`): {loaded:,} decisions were loaded before the first path "
+              "here" + ("" if loaded else " (none: the first paths decide them, so they are "
+                        "the slowest)") + "; a path that meets a standing state no earlier walk "
+              "met decides it then.", ""]
     if not quick:
         from stride.runtime.hierarchy.plot import figure
 
