@@ -177,6 +177,9 @@ class KeyframesDecl:
     """``gait middle|shortest``: which step length the action planner's controller prefers
     among its winning moves — the library's middle one and those nearest it (``middle``) or
     the shortest (``shortest``)."""
+    first_turn: Name | None = None
+    """``first_turn odd|any``: ``odd`` makes the action planner start the first turn after a
+    stand only after an odd number of straight steps (a stricter game, opt-in)."""
 
 
 @dataclass(frozen=True)

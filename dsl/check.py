@@ -392,6 +392,8 @@ class Checker:
                 kwargs["corrections"] = kd.corrections.text
             if kd.gait is not None:
                 kwargs["gait"] = kd.gait.text
+            if kd.first_turn is not None:
+                kwargs["first_turn"] = kd.first_turn.text
             lib = KeyframeLibrary(name=kd.name.text, **kwargs)  # type: ignore[arg-type]
             report = verify_library(lib)
             self._turn_starts(kd, report)

@@ -516,8 +516,9 @@ class Reader:
         turn_start: list[ast.Name] = []
         corrections: list[ast.Name] = []
         gait: list[ast.Name] = []
+        first_turn: list[ast.Name] = []
         valid = (*self._SCALARS, "v_apex", *self._LISTS, "lateral", "cost", "turn_start",
-                 "corrections", "gait")
+                 "corrections", "gait", "first_turn")
         for node in self._block(stmt, "keyframe parameters (thesis Table 3.2)"):
             if isinstance(node, Formula):
                 self._formula_not_allowed(node, "a keyframes block")
@@ -553,6 +554,8 @@ class Reader:
                     corrections.append(c.keyword("turns", "straight"))
                 elif kw == "gait":
                     gait.append(c.keyword("middle", "shortest"))
+                elif kw == "first_turn":
+                    first_turn.append(c.keyword("odd", "any"))
                 elif kw in ("lateral", "cost"):
                     steering = False
                     while True:
@@ -582,9 +585,13 @@ class Reader:
         if len(gait) > 1:
             self.bag.error("gait is given twice", gait[1].span,
                            notes=[Note("first given here", gait[0].span)])
+        if len(first_turn) > 1:
+            self.bag.error("first_turn is given twice", first_turn[1].span,
+                           notes=[Note("first given here", first_turn[0].span)])
         self.mission.keyframes.append(ast.KeyframesDecl(
             name, stmt.span, tuple(entries), turn_start[0] if turn_start else None,
-            corrections[0] if corrections else None, gait[0] if gait else None))
+            corrections[0] if corrections else None, gait[0] if gait else None,
+            first_turn[0] if first_turn else None))
 
     # -- raw games --------------------------------------------------------------------------
     def _game(self, stmt: Statement) -> None:

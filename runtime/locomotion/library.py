@@ -64,6 +64,9 @@ class KeyframeLibrary:
     ``middle`` (the library's middle one, then by distance from it) or ``shortest``."""
     """``"away"``: the action planner starts every turn at a cardinal heading away from the
     stance foot (eq. 3.1 only); ``"both"``: either start, as eqs. 3.1–3.2."""
+    first_turn: str = "any"
+    """``odd``: the action planner starts the first turn after a stand only after an odd
+    number of straight steps (opt-in: a stricter, slower to solve game); ``any``: no rule."""
 
     def resolved_omega(self) -> float:
         return self.omega if self.omega is not None else omega_from_h_apex(self.h_apex, self.g)

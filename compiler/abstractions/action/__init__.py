@@ -121,7 +121,7 @@ def action_spec(m: Mission) -> ActionSpec:
         start=(*_entry_point(cols, rows, agent.heading), CARDINAL[agent.heading]),
         start_side=agent.heading,
         start_terrain=terrain.by_cell[agent.start], turn_start=lib.turn_start,
-        corrections=lib.corrections, gait=lib.gait)
+        corrections=lib.corrections, gait=lib.gait, turn_parity=lib.first_turn == "odd")
 
 
 def _entry_point(cols: int, rows: int, heading: str) -> tuple[int, int]:

@@ -117,6 +117,11 @@ class ActionSpec:
     """``turns``: a lateral waypoint correction only on the step that completes a turn;
     ``straight`` (the keyframes block's ``corrections straight``): also on a straight step at a
     cardinal heading right after a nominal step (on flat ground when the world has stairs)."""
+    turn_parity: bool = False
+    """The keyframes block's ``first_turn odd`` (opt-in): the first turn after a stand starts
+    after an odd number of straight steps (a sys counter ``since_stand``; :func:`_turn_parity`:
+    on the chapter 3 world the turns that started two steps after a stand were the ones the
+    keyframe decision maker could not keep within b_safety)."""
     gait: str = "middle"
     """Which step length the extracted controller prefers among its winning moves: ``middle``
     (the library's middle one, then by distance from it: :func:`gait_order`) or
@@ -243,6 +248,8 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     ctx.var("lateral", ir.EnumDomain(LATERAL), env, span)
     ctx.var("x", ir.IntDomain(0, fine.cols - 1), env, span)
     ctx.var("y", ir.IntDomain(0, fine.rows - 1), env, span)
+    if spec.turn_parity:
+        ctx.var("since_stand", ir.EnumDomain(SINCE_STAND), sys, span)
 
     x0, y0, h0 = spec.start
     for f, label in ((ir.Compare("=", _v("x"), _c(x0)), "x"),
@@ -386,6 +393,8 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
                                             ir.eq("turn", spec.none_turn, True)))), span,
                    "from standing the robot starts with a straight step")
     _step_heights(ctx, spec, span, staired)
+    if spec.turn_parity:
+        _turn_parity(ctx, spec, span)
 
     # -- goal ---------------------------------------------------------------------------------
     ctx.sys_liveness(ir.disj([ir.eq("req", "stop")] + [
@@ -393,6 +402,31 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
         "the robot leaves the cell into the neighbour the navigation planner commanded")
     ctx.bag.raise_if_errors()
     return ctx.game(name, source)
+
+
+SINCE_STAND = ("zero", "odd", "even", "free")
+"""Straight steps since the last stand, by parity, until the first turn after it (then
+``free``)."""
+
+
+def _turn_parity(ctx: LoweringContext, spec: ActionSpec, span: Span | None) -> None:
+    """The first turn after a stand starts after an odd number of straight steps."""
+    ctx.sys_init(ir.eq("since_stand", "zero"), span, "the robot starts standing")
+    stand_n = ir.eq("step", "stand", True)
+    straight_n = ir.And((ir.Not(stand_n), ir.eq("turn", spec.none_turn, True)))
+    turning_n = ir.And((ir.Not(stand_n), ir.Not(ir.eq("turn", spec.none_turn, True))))
+    ctx.sys_safety(ir.Implies(stand_n, ir.eq("since_stand", "zero", True)), span,
+                   "a stand restarts the count of straight steps")
+    for cur, nxt in (("zero", "odd"), ("odd", "even"), ("even", "odd"), ("free", "free")):
+        ctx.sys_safety(ir.Implies(ir.And((straight_n, ir.eq("since_stand", cur))),
+                                  ir.eq("since_stand", nxt, True)), span,
+                       f"a straight step after {cur} straight steps since the stand")
+    ctx.sys_safety(ir.Implies(turning_n, ir.eq("since_stand", "free", True)), span,
+                   "after the first turn the count no longer matters")
+    ctx.sys_safety(ir.Not(ir.conj([turning_n, ir.eq("turn", spec.none_turn),
+                                   _in("since_stand", ("zero", "even"))])), span,
+                   "turn_parity odd: the first turn after a stand starts after an odd number "
+                   "of straight steps")
 
 
 def _crossed(side: str) -> ir.Expr:
