@@ -246,10 +246,10 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     ctx.var("step", ir.EnumDomain(step_names), sys, span)
     ctx.var("t_nd", ir.EnumDomain(T_ND), env, span)
     ctx.var("lateral", ir.EnumDomain(LATERAL), env, span)
+    if spec.turn_parity:  # measured: solves faster here than beside step
+        ctx.var("since_stand", ir.EnumDomain(SINCE_STAND), sys, span)
     ctx.var("x", ir.IntDomain(0, fine.cols - 1), env, span)
     ctx.var("y", ir.IntDomain(0, fine.rows - 1), env, span)
-    if spec.turn_parity:
-        ctx.var("since_stand", ir.EnumDomain(SINCE_STAND), sys, span)
 
     x0, y0, h0 = spec.start
     for f, label in ((ir.Compare("=", _v("x"), _c(x0)), "x"),
@@ -404,27 +404,27 @@ def lower_action(spec: ActionSpec, ctx: LoweringContext, name: str, span: Span |
     return ctx.game(name, source)
 
 
-SINCE_STAND = ("zero", "odd", "even", "free")
+SINCE_STAND = ("even", "odd", "free")
 """Straight steps since the last stand, by parity, until the first turn after it (then
 ``free``)."""
 
 
 def _turn_parity(ctx: LoweringContext, spec: ActionSpec, span: Span | None) -> None:
     """The first turn after a stand starts after an odd number of straight steps."""
-    ctx.sys_init(ir.eq("since_stand", "zero"), span, "the robot starts standing")
+    ctx.sys_init(ir.eq("since_stand", "even"), span, "the robot starts standing")
     stand_n = ir.eq("step", "stand", True)
     straight_n = ir.And((ir.Not(stand_n), ir.eq("turn", spec.none_turn, True)))
     turning_n = ir.And((ir.Not(stand_n), ir.Not(ir.eq("turn", spec.none_turn, True))))
-    ctx.sys_safety(ir.Implies(stand_n, ir.eq("since_stand", "zero", True)), span,
+    ctx.sys_safety(ir.Implies(stand_n, ir.eq("since_stand", "even", True)), span,
                    "a stand restarts the count of straight steps")
-    for cur, nxt in (("zero", "odd"), ("odd", "even"), ("even", "odd"), ("free", "free")):
+    for cur, nxt in (("odd", "even"), ("even", "odd"), ("free", "free")):
         ctx.sys_safety(ir.Implies(ir.And((straight_n, ir.eq("since_stand", cur))),
                                   ir.eq("since_stand", nxt, True)), span,
                        f"a straight step after {cur} straight steps since the stand")
     ctx.sys_safety(ir.Implies(turning_n, ir.eq("since_stand", "free", True)), span,
                    "after the first turn the count no longer matters")
     ctx.sys_safety(ir.Not(ir.conj([turning_n, ir.eq("turn", spec.none_turn),
-                                   _in("since_stand", ("zero", "even"))])), span,
+                                   ir.eq("since_stand", "even")])), span,
                    "turn_parity odd: the first turn after a stand starts after an odd number "
                    "of straight steps")
 
