@@ -261,8 +261,8 @@ def main(quick: bool = False) -> str:
     return "\n".join(lines)
 
 
-SEEDS = tuple(range(6))
-"""The obstacle paths walked (as `stride simulate --paths 6`)."""
+SEEDS = tuple(range(12))
+"""The obstacle paths walked (as `stride simulate --paths 12`)."""
 
 
 Gait = tuple[str, int, list[tuple[int, "RunLog", float]]]
@@ -281,9 +281,19 @@ def _gaits(tmp: Path, after: Planners) -> list[Gait]:
     path.write_text(MISSION.read_text().replace("  turn_start away",
                                                 "  gait shortest\n  turn_start away", 1))
     before = planners(path, d / "controllers")
+    odd = tmp / "first_turn_odd"
+    odd.mkdir()
+    odd_path = odd / MISSION.name
+    odd_path.write_text(MISSION.read_text().replace("  turn_start away",
+                                                    "  first_turn odd\n  turn_start away", 1))
+    t0 = time.perf_counter()
+    opt_in = planners(odd_path, odd / "controllers")
+    odd_seconds = time.perf_counter() - t0
     out: list[Gait] = []
     for label, p, stands in (("before: gait shortest, stands not planned", before, False),
-                             ("after: gait middle, stands planned", after, True)):
+                             ("after: gait middle, stands planned", after, True),
+                             (f"opt-in: first_turn odd (both planners compiled in "
+                              f"{odd_seconds:.0f} s)", opt_in, True)):
         logs = []
         for seed in SEEDS:
             c1 = time.process_time()
@@ -302,7 +312,11 @@ def _gait_lines(gaits: list[Gait]) -> list[str]:
              "library's middle step length first; the keyframe decision maker plans each "
              "step for a stand the action planner may command after a crossing or before a "
              "standing keyframe, `runtime/locomotion/restart.py`). Same game, same solver "
-             "and certifier; both machines certified.", "",
+             "and certifier; both machines certified. Third, the opt-in keyframes option "
+             "`first_turn odd` (a stricter game: the first turn after a stand starts after an "
+             "odd number of straight steps), its own certified machine, walked as the current "
+             "one; it is not the example's default because its synthesis takes longer than "
+             "the 20 s target.", "",
              "| variant | action nodes | seed | turns | corrections | collisions | "
              "violations | steps > b_safety | steps/CPU s |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
