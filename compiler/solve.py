@@ -183,27 +183,17 @@ def solve(
             ring = 0  # rings of either kind, numbering the strategy entries
             x_ring = 0  # rings that ran the X fixpoints, keying their warm starts
             covered = mgr.false
-            live_pre = sym.sys_trans.exists_and(reach_goal)
-            y_in_pre = mgr.false  # the part of Y that live_pre accounts for
             while True:
                 stats.y_iterations += 1
                 live = reach_goal | sym.prime(y)
                 # ∃s′ distributes over ∨, so the live part of every X step's target is the
                 # same: cpre(live ∨ (¬Ji ∧ X′)) = ¬∃e′. (ρe ∧ ¬Lp ∧ ¬Stay) with
                 # Lp = ∃s′. (ρs ∧ live) computed once per ring, and ¬Lp and-ed into ρe once.
-                # Y only grows within a goal, so Lp(G ∨ Y′ ∨ F′) = Lp(G ∨ Y′) ∨ ∃s′. (ρs ∧ F′)
-                # for the states F added since: the ring images F alone when F's BDD is
-                # smaller than live's, else live afresh (exact either way; measured side by
-                # side: two-obstacle joint belief solve 55 -> 33 CPU s, the authors' two-obstacle
-                # spec 26 -> 20, their coarse CDC spec unchanged, their fine-grid action spec
-                # 10 -> 11.5 — with the X ∖ Y images below; medians are noisy here)
-                grown = y & ~y_in_pre
-                if grown != mgr.false:
-                    if mgr.node_count(grown) < mgr.node_count(live):
-                        live_pre = live_pre | sym.sys_trans.exists_and(sym.prime(grown))
-                    else:
-                        live_pre = sym.sys_trans.exists_and(live)
-                    y_in_pre = y
+                # (Keeping Lp incrementally, Lp(Y ∪ F) = Lp(Y) ∨ Lp(F), and imaging X ∖ Y
+                # instead of X in the X steps are both correct and were measured: 1.5x faster
+                # on the two-obstacle joint belief game, 1.2-1.4x slower on the thesis' coarse
+                # CDC navigation spec, so neither is used.)
+                live_pre = sym.sys_trans.exists_and(live)
                 escape = sym.env_trans.exists_and(~live_pre)  # ∃e′. (ρe ∧ ¬Lp)
                 # Attractor ring: cpre(live) = ¬escape is part of every X fixpoint of this
                 # ring, and y ∪ cpre(live) still lies below μY (the Kleene chain from ∅ may
@@ -243,13 +233,9 @@ def solve(
                     x = bound
                     while True:
                         stats.x_iterations += 1
-                        # moves into Y are in live already, so X ∖ Y serves as X′ when its BDD
-                        # is smaller (exact either way)
-                        rest = x & ~y
-                        px = sym.prime(rest if mgr.node_count(rest) < mgr.node_count(x) else x)
                         if free_of_sys_next[i]:
                             # Stay = ∃s′. (ρs ∧ ¬Ji ∧ X′) = ¬Ji ∧ ∃s′. (ρs ∧ X′)
-                            succ = sym.sys_trans.exists_and(px)
+                            succ = sym.sys_trans.exists_and(sym.prime(x))
                             if lost:
                                 # ∃e′. (ρe ∧ ¬Lp ∧ (Ji ∨ ¬S)) = (Ji ∧ ∃e′. ρe ∧ ¬Lp) ∨ …,
                                 # and the bound excludes the first part already
@@ -257,7 +243,7 @@ def solve(
                             else:
                                 new_x = ~env_rel.exists_and(~(not_a & succ)) & bound
                         else:
-                            stay = sym.sys_trans.exists_and(not_a & px)
+                            stay = sym.sys_trans.exists_and(not_a & sym.prime(x))
                             new_x = ~env_rel.exists_and(~stay) & bound
                         if new_x == x:
                             break
