@@ -25,4 +25,7 @@ def run_child(module: str, args: list[str], timeout: float) -> dict[str, Any]:
     if proc.returncode != 0:
         tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["?"]
         return {"status": "error", "error": tail[0][:300]}
-    return {"status": "ok", **json.loads(proc.stdout.strip().splitlines()[-1])}
+    try:
+        return {"status": "ok", **json.loads(proc.stdout.strip().splitlines()[-1])}
+    except (IndexError, ValueError, TypeError):
+        return {"status": "error", "error": "the child printed no JSON result"}

@@ -52,3 +52,6 @@ def test_the_gait_changes_the_code_order_only() -> None:
     assert [v.name for v in a.variables] == [v.name for v in b.variables]
     assert [(s, c.label) for s, _, c in a.conjuncts()] == [(s, c.label)
                                                            for s, _, c in b.conjuncts()]
+    # the formulas themselves, value names and all (an IR dataclass' repr is its structure)
+    assert [repr(c.formula) for _, _, c in a.conjuncts()] == [repr(c.formula)
+                                                              for _, _, c in b.conjuncts()]

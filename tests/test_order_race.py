@@ -78,7 +78,7 @@ def test_stopped_static_probe(monkeypatch: pytest.MonkeyPatch) -> None:
     assert _decide(static, sifted, 4.0, True, None) is sifted
     assert calls == [("sifted", 4.0 / SIFT_MARGIN)]
     # slower than that: both probes again in full, and the plain race decides — here the
-    # static probe finishes in 6 s, and 4 s is not 1.25 times faster
+    # static probe finishes in 6 s, and the sifted 5 s is not 1.25 times faster
     calls = _scripted(monkeypatch, static, sifted, 6.0, 5.0)
     static.reach = sifted.reach = static.env_init  # any cached value must be dropped
     assert _decide(static, sifted, 4.0, True, None) is static

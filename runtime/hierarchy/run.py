@@ -480,7 +480,10 @@ def run(planners: Planners, config: RunConfig,
     known = restart.decided()
     log = Hierarchy(planners, config).run(progress)
     if planners.directory is not None and restart.decided() > known:
-        restart.save(planners.directory)
+        try:
+            restart.save(planners.directory)
+        except OSError:  # a read-only or shared directory: the table is only a cache
+            pass
     return log
 
 

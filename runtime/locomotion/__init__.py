@@ -15,6 +15,9 @@ A leaf library (numpy and the stdlib only; matplotlib inside :mod:`.plots`). Mod
   will command (apex velocities planned ahead, every transition screened).
 - :mod:`.turning` — the library of permissible turning sequences (§3.3): which turn starts
   (toward / away from the stance foot) can be walked within b_safety.
+- :mod:`.restart` — which standing states a walk can restart from: the stance foot's offsets
+  from the waypoint line after which the walks the action planner may command can be walked
+  (decided by :mod:`.horizon`'s search, kept as ``restart_table.json`` beside the planners).
 - :mod:`.recovery` — foot re-placement after large perturbations (eq. 3.3) and t_nd.
 - :mod:`.robust`, :mod:`.montecarlo`, :mod:`.campaign` — OWS controllable regions, Table 3.3
   Monte Carlo, campaigns on any executor (process pool or dask).

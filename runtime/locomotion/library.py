@@ -56,14 +56,14 @@ class KeyframeLibrary:
     omega: float | None = None
     g: float = G
     turn_start: str = "both"
+    """``"away"``: the action planner starts every turn at a cardinal heading away from the
+    stance foot (eq. 3.1 only); ``"both"``: either start, as eqs. 3.1–3.2."""
     corrections: str = "turns"
     """Where the action planner may shift the waypoint laterally: ``turns`` (the last step of
     a turn) or ``straight`` (also straight cardinal steps after a nominal one)."""
     gait: str = "middle"
     """The step length the action planner's controller prefers among its winning moves:
     ``middle`` (the library's middle one, then by distance from it) or ``shortest``."""
-    """``"away"``: the action planner starts every turn at a cardinal heading away from the
-    stance foot (eq. 3.1 only); ``"both"``: either start, as eqs. 3.1–3.2."""
     first_turn: str = "any"
     """``odd``: the action planner starts the first turn after a stand only after an odd
     number of straight steps (opt-in: a stricter, slower to solve game); ``any``: no rule."""

@@ -8,8 +8,12 @@ where the last step put them.  Whether the keyframes the action planner commands
 stand can then be walked (every transition passing Theorems 2.1.1–2.1.2, every foot within
 b_safety of its waypoint) depends on R and the stance side only, and is decided here by the
 keyframe decision maker's own search (:func:`.horizon.plan`, run from every weight shift for
-a grid of R ``GRID`` m apart, all starts in one vectorised search), so that what the walk is
-told it can restart from is what it finds after the stand.
+a grid of R ``GRID`` m apart, all starts in one vectorised search).  Not yet the very same
+question the walker asks after the stand: the futures searched here end where the action
+planner's preview ends (they are not padded to the walker's horizon), and every weight shift
+is tried while the walker only uses those within the stance width — so for short futures or a
+narrow stance the table can call a state restartable that the walk then finds no whole plan
+from (it stays correct in the other direction).  Fixing that is open (session 4 review).
 
 The decisions are memoised per process and kept beside the compiled planners
 (:func:`save`, :func:`load`: ``restart_table.json`` in the controllers directory, valid while
@@ -33,7 +37,6 @@ from pathlib import Path
 
 import numpy as np
 from stride.runtime.locomotion import horizon
-from stride.runtime.locomotion import keyframes as keyframe_model
 from stride.runtime.locomotion.keyframes import KeyframeParams
 
 TABLE = "restart_table.json"
@@ -164,11 +167,13 @@ def restartable(p: KeyframeParams, futures: Sequence[tuple[horizon.Keyframe, ...
 
 
 def code_digest() -> str:
-    """A digest of the code the decisions come from (this module, the decision maker's search
-    and the keyframe model): a table written by other code is not loaded."""
+    """A digest of the code the decisions come from — every module of the locomotion package
+    (the decision maker's search, the Theorem 2.1.1–2.1.2 checks, the phase-space planner and
+    the keyframe model it calls): a table written by other code is not loaded."""
     h = hashlib.sha256()
-    for mod in (__file__, horizon.__file__, keyframe_model.__file__):
-        h.update(Path(mod).read_bytes())
+    for mod in sorted(Path(__file__).parent.glob("*.py")):
+        h.update(mod.name.encode())
+        h.update(mod.read_bytes())
     return h.hexdigest()
 
 
@@ -209,16 +214,22 @@ def load(directory: str | Path) -> int:
         data = json.loads(path.read_text(encoding="utf-8"))
         if data.get("code") != code_digest():
             return 0
-        read = 0
+        parsed: list[tuple[tuple[KeyframeParams, tuple[tuple[float, float], ...], int],
+                           dict[int, bool]]] = []
         for e in data["entries"]:
             params: dict[str, object] = {k: tuple(v) if isinstance(v, list) else v
                                          for k, v in e["params"].items()}
             p = KeyframeParams(**params)  # type: ignore[arg-type]
             kfs = tuple((float(d), float(t)) for d, t in e["keyframes"])
-            memo = _MEMO.setdefault((p, kfs, int(e["side"])), {})
-            for k, good in e["restartable"].items():
-                memo.setdefault(int(k), bool(good))
-                read += 1
-        return read
+            parsed.append(((p, kfs, int(e["side"])),
+                           {int(k): bool(good) for k, good in e["restartable"].items()}))
     except (OSError, ValueError, KeyError, TypeError, AttributeError):
         return 0
+    # merged only once every entry has parsed: a half-broken table adds nothing
+    read = 0
+    for key, decisions in parsed:
+        memo = _MEMO.setdefault(key, {})
+        for k, good in decisions.items():
+            memo.setdefault(k, good)
+            read += 1
+    return read

@@ -425,7 +425,7 @@ def _turn_parity(ctx: LoweringContext, spec: ActionSpec, span: Span | None) -> N
                    "after the first turn the count no longer matters")
     ctx.sys_safety(ir.Not(ir.conj([turning_n, ir.eq("turn", spec.none_turn),
                                    ir.eq("since_stand", "even")])), span,
-                   "turn_parity odd: the first turn after a stand starts after an odd number "
+                   "first_turn odd: the first turn after a stand starts after an odd number "
                    "of straight steps")
 
 
