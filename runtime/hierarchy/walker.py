@@ -144,7 +144,7 @@ class Walker:
             sep = abs(float(np.dot(np.subtract(self.feet[self.stance][:2], other[0][:2]), nrm)))
         else:
             sep = math.inf
-        ahead = padded(preview, HORIZON, p.step_lengths[len(p.step_lengths) // 2])
+        ahead = padded(preview, HORIZON, p.middle_step_length)
         shifts = [m for m in WEIGHT_SHIFTS if m <= sep + 1e-9]
         if not shifts:
             return

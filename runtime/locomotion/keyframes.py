@@ -48,6 +48,12 @@ class KeyframeParams:
     g: float = G
 
     @property
+    def middle_step_length(self) -> float:
+        """The library's middle step length (by length, the upper middle of an even count):
+        the one its turning sequences are checked with and walks are padded with."""
+        return sorted(self.step_lengths)[len(self.step_lengths) // 2]
+
+    @property
     def omega(self) -> float:
         """ω = √(g / h_apex) (eq. 2.2); 3.156 rad/s for Table 3.2."""
         return omega_from_h_apex(self.h_apex, self.g)

@@ -71,7 +71,7 @@ def turn_starts(p: KeyframeParams, delta_theta: float) -> TurnStarts:
     length."""
     steps = sorted(p.step_lengths)
     inward, outward = steps[1], steps[min(3, len(steps) - 1)]
-    rest = steps[len(steps) // 2]
+    rest = p.middle_step_length
     toward = away = False
     for k in (1, 2, 3, 4):
         for side in (-1.0, 1.0):
