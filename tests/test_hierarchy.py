@@ -123,6 +123,18 @@ def test_simulate_renders_the_run_in_mujoco(compiled, mission_dir: Path, tmp_pat
     assert any(v.stat().st_size > 1000 for v in [*render.glob("*.mp4"), *render.glob("*.gif")])
 
 
+def _start_inputs(spec, info) -> dict[str, object]:
+    """The action controller's inputs at the robot's start: standing on the left foot, nominal
+    outcomes, no request yet (no crossing flags: ``spec.with_crossings`` adds them)."""
+    x, y, h = spec.start
+    cur: dict[str, object] = {"x": x, "y": y, "heading": h, "stance": "left",
+                              "t_nd": "nominal", "lateral": "none", "req": "stop",
+                              "prev": spec.start_side}
+    if "terrain" in {v.name for v in info.inputs}:
+        cur["terrain"] = spec.start_terrain
+    return cur
+
+
 def test_preview_is_what_the_action_planner_then_commands(compiled) -> None:
     """preview.keyframes reads the next actions off the table without stepping it: a nominal
     rollout of the same controller commands exactly the previewed actions, in order."""
@@ -135,13 +147,7 @@ def test_preview_is_what_the_action_planner_then_commands(compiled) -> None:
     checked = 0
     for req in ("east", "south"):
         ctrl = load(info.path, "python")
-        x, y, h = spec.start
-        cur: dict[str, object] = {"x": x, "y": y, "heading": h, "stance": "left",
-                                  "t_nd": "nominal", "lateral": "none", "req": "stop",
-                                  "prev": spec.start_side}
-        if "terrain" in {v.name for v in info.inputs}:
-            cur["terrain"] = spec.start_terrain
-        cur = spec.with_crossings(None, cur)
+        cur = spec.with_crossings(None, _start_inputs(spec, info))
         out = ctrl.init(cur)
         cur["req"] = req
         actions: list[tuple[float, float] | None] = []  # None: standing
@@ -202,12 +208,7 @@ def test_the_walks_after_a_stand_are_what_the_action_planner_commands(compiled) 
     checked = 0
     for req in ("east", "south"):
         ctrl = load(info.path, "python")
-        x, y, h = spec.start
-        cur: dict[str, object] = {"x": x, "y": y, "heading": h, "stance": "left",
-                                  "t_nd": "nominal", "lateral": "none", "req": "stop",
-                                  "prev": spec.start_side}
-        if staired:
-            cur["terrain"] = spec.start_terrain
+        cur = _start_inputs(spec, info)
         out = ctrl.init(spec.with_crossings(None, cur))
         cur["req"] = req
         last = spec.with_crossings(None, cur)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 import random
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -138,47 +138,12 @@ class Hierarchy:
         return (cell[0] + 0.5) * self.cs, (self.grid.rows - cell[1] - 0.5) * self.cs
 
     # -- navigation -------------------------------------------------------------------------
-    def _nav_step(self, nav: Controller, obs: dict[str, tuple[int, int]], t: float
-                  ) -> Mapping[str, object]:
-        """Move the obstacles by a random move the navigation planner's assumptions allow, then
-        step the navigation controller."""
-        info = nav.info
-        names = [o.name for o in self.p.mission.obstacles]
-        options: list[list[tuple[int, int]]] = []
-        for n in names:
-            c = obs[n]
-            cand = [c] + [(c[0] + dx, c[1] + dy) for dx, dy in DELTA.values()]
-            cand = [q for q in cand if self.grid.contains(q) and self.grid.kind(q) != "wall"]
-            self.rng.shuffle(cand)
-            options.append(cand)
-        combos = [[]]  # type: list[list[tuple[int, int]]]
-        for opt in options:
-            combos = [c + [q] for c in combos for q in opt]
-        for combo in combos:
-            inputs = {f"{n}.{a}": q[i] for n, q in zip(names, combo, strict=True)
-                      for i, a in enumerate("xy")}
-            succ = info.successor(nav.node, info.input_code(inputs))
-            # a move after which the environment has no legal move left breaks an assumption
-            # one step later (e.g. 'assume always o.x <= 1' read on the current state)
-            if succ is not None and info.trans[succ]:
-                out = nav.step(inputs)
-                robot = (out[f"{self.agent.name}.x"], out[f"{self.agent.name}.y"])
-                for n, q in zip(names, combo, strict=True):
-                    obs[n] = q
-                    self.log.obstacles[n].append((t, *self.cell_centre(q)))
-                    if q == robot:
-                        self.log.coarse_collisions.append(
-                            f"t = {t:.2f} s: {n} and the robot share the cell {q}")
-                self.log.navigation_steps += 1
-                return out
-        raise AssumptionViolation("no obstacle move satisfies the navigation assumptions")
-
-    def _requests(self, nav: Controller, obs: Mapping[str, tuple[int, int]]) -> list[str]:
-        """Every request the navigation planner may make at its next step: its answer to each
-        obstacle move its assumptions allow (what :meth:`_nav_step` picks one of at random)."""
-        key = (nav.node, tuple(sorted(obs.items())))
-        if key in self._request_cache:
-            return self._request_cache[key]
+    def _obstacle_moves(self, nav: Controller, obs: Mapping[str, tuple[int, int]],
+                        shuffle: bool) -> Iterator[tuple[list[tuple[int, int]],
+                                                         dict[str, object], int]]:
+        """Every obstacle move the navigation planner's assumptions allow from ``obs`` — each
+        obstacle stays or takes one step into a free cell — as (cells, inputs, successor node);
+        with ``shuffle`` each obstacle's options come in a random order (``self.rng``)."""
         info = nav.info
         names = [o.name for o in self.p.mission.obstacles]
         combos: list[list[tuple[int, int]]] = [[]]
@@ -186,15 +151,45 @@ class Hierarchy:
             c = obs[n]
             cand = [c] + [(c[0] + dx, c[1] + dy) for dx, dy in DELTA.values()]
             cand = [q for q in cand if self.grid.contains(q) and self.grid.kind(q) != "wall"]
+            if shuffle:
+                self.rng.shuffle(cand)
             combos = [k + [q] for k in combos for q in cand]
-        out: set[str] = set()
         for combo in combos:
-            inputs = {f"{n}.{a}": q[i] for n, q in zip(names, combo, strict=True)
-                      for i, a in enumerate("xy")}
+            inputs: dict[str, object] = {f"{n}.{a}": q[i] for n, q in zip(names, combo,
+                                                                          strict=True)
+                                         for i, a in enumerate("xy")}
             succ = info.successor(nav.node, info.input_code(inputs))
+            # a move after which the environment has no legal move left breaks an assumption
+            # one step later (e.g. 'assume always o.x <= 1' read on the current state)
             if succ is not None and info.trans[succ]:
-                out.add(str(info.outputs_of(succ)[f"{self.agent.name}.action"]))
-        self._request_cache[key] = sorted(out)
+                yield combo, inputs, succ
+
+    def _nav_step(self, nav: Controller, obs: dict[str, tuple[int, int]], t: float
+                  ) -> Mapping[str, object]:
+        """Move the obstacles by a random move the navigation planner's assumptions allow, then
+        step the navigation controller."""
+        names = [o.name for o in self.p.mission.obstacles]
+        for combo, inputs, _ in self._obstacle_moves(nav, obs, shuffle=True):
+            out = nav.step(inputs)
+            robot = (out[f"{self.agent.name}.x"], out[f"{self.agent.name}.y"])
+            for n, q in zip(names, combo, strict=True):
+                obs[n] = q
+                self.log.obstacles[n].append((t, *self.cell_centre(q)))
+                if q == robot:
+                    self.log.coarse_collisions.append(
+                        f"t = {t:.2f} s: {n} and the robot share the cell {q}")
+            self.log.navigation_steps += 1
+            return out
+        raise AssumptionViolation("no obstacle move satisfies the navigation assumptions")
+
+    def _requests(self, nav: Controller, obs: Mapping[str, tuple[int, int]]) -> list[str]:
+        """Every request the navigation planner may make at its next step: its answer to each
+        obstacle move its assumptions allow (what :meth:`_nav_step` picks one of at random)."""
+        key = (nav.node, tuple(sorted(obs.items())))
+        if key not in self._request_cache:
+            out = {str(nav.info.outputs_of(succ)[f"{self.agent.name}.action"])
+                   for _, _, succ in self._obstacle_moves(nav, obs, shuffle=False)}
+            self._request_cache[key] = sorted(out)
         return self._request_cache[key]
 
     def _restarts(self, pv: preview.Preview, nav: Controller,
