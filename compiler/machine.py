@@ -9,6 +9,12 @@ the answer may depend on the input just read.
 ``initial`` lists the initial nodes: under the default initial-state semantics one per initial
 input valuation (the system chose its initial outputs for it), under robotics semantics every
 state that satisfies both initial conditions.
+
+``transient`` names the game's transient inputs (:mod:`stride.compiler.transient`): inputs whose
+current value no rule reads.  Non-initial nodes are then states up to those inputs: a node's
+stored value of a transient input is the one of the first edge that reached it, and an edge's
+label may differ from its successor's input part there (only there).  Initial nodes keep their
+full valuation.  Compare a node's input part with given inputs by :meth:`Machine.input_key`.
 """
 
 from __future__ import annotations
@@ -34,6 +40,8 @@ class Machine:
     edges: tuple[tuple[tuple[tuple[Value, ...], int], ...], ...]
     """Per node: ``(input values, successor)`` pairs sorted by input values."""
     initial: tuple[int, ...]
+    transient: tuple[str, ...] = ()
+    """The inputs whose current value no rule reads (see the module docstring)."""
 
     @property
     def num_nodes(self) -> int:
@@ -55,6 +63,14 @@ class Machine:
             if label == inputs:
                 return succ
         return None
+
+    def input_key(self, inputs: tuple[Value, ...]) -> tuple[Value, ...]:
+        """``inputs`` (in ``inputs`` order) with the transient inputs dropped: what a node's
+        input part and the label of an edge into it have in common."""
+        if not self.transient:
+            return inputs
+        return tuple(x for name, x in zip(self.inputs, inputs, strict=True)
+                     if name not in self.transient)
 
     def iter_edges(self) -> Iterator[tuple[int, tuple[Value, ...], int]]:
         for src, out in enumerate(self.edges):

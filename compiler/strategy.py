@@ -12,6 +12,13 @@ enumerated in the same least-first order, so node numbers are deterministic.
 
 Initial nodes: under ``forall-exists`` semantics one per initial input valuation, with the least
 winning initial output; under ``robotics`` semantics every state satisfying θe ∧ θs.
+
+Transient inputs (:mod:`stride.compiler.transient`): a non-initial node is keyed by its state
+with the transient inputs' bits masked, and by its goal; it stores the valuation of the first
+edge that reached it (breadth first, so deterministic) and is expanded once.  Initial nodes are
+keyed by their whole state (one per initial valuation, as without transient inputs); successors
+reach them through their masked key.  A game without transient inputs gets the same machine as
+keying by the whole state.
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ from stride.compiler.encode import SymbolicGame, code_value
 from stride.compiler.ir import BoolDomain, EnumDomain, InitSemantics, IntDomain, Value
 from stride.compiler.machine import Machine
 from stride.compiler.solve import Solution
+from stride.compiler.transient import transient_inputs
 from stride.dsl.diagnostics import Diagnostic, StrideError
 
 Domain = BoolDomain | IntDomain | EnumDomain
@@ -71,6 +79,8 @@ class _Input:
 
     key: tuple[bool, ...]
     """The env′ bits, most significant first: the successor's env bits in that order."""
+    masked: tuple[bool, ...]
+    """``key`` with the transient inputs' bits false: the successor's key's env part."""
     cube: Function
     label: tuple[Value, ...]
     """The edge label: the input's values in the order of the inputs."""
@@ -91,6 +101,12 @@ class Extractor:
         self.sys_next_bits = bits_msb_first(sym, self.sys_names, True)
         self.sys_cur_bits = bits_msb_first(sym, self.sys_names, False)
         self.env_cur_bits = bits_msb_first(sym, self.env_names, False)
+        self.transient = transient_inputs(sym.game)
+        transient_bits = set(bits_msb_first(sym, list(self.transient), False))
+        self._check_transient(transient_bits)
+        self.transient_positions = frozenset(
+            k for k, b in enumerate(self.env_cur_bits) if b in transient_bits)
+        """Positions, in the env bits, of the transient inputs' bits."""
         z_next = sym.prime(solution.winning)
         self.reach = [g & z_next for g in sym.sys_live]
         self.entries: list[list[tuple[Function, Function]]] = [[] for _ in sym.sys_live]
@@ -161,6 +177,17 @@ class Extractor:
         self._groups: dict[int, list[tuple[int, int, tuple[int, ...], tuple[int, ...]]]] = {}
         """Per bit list (by id), its variables' slices."""
 
+    def _check_transient(self, bits: set[int]) -> None:
+        """The syntactic transient inputs are unread by the encoding too: no part of ρe, ρs,
+        Ji or Gj mentions their current bits."""
+        if not bits:
+            return
+        sym = self.sym
+        for f in (*sym.env_trans.parts, *sym.sys_trans.parts, *sym.env_live, *sym.sys_live):
+            assert not self.mgr.support(f) & bits, (
+                f"the encoding reads a transient input of '{sym.game.name}' "
+                f"({', '.join(self.transient)})")
+
     def _key_by(self, key: object, support: frozenset[int], second: bool) -> None:
         """Key the cofactors of function ``key``, which mentions no current bit outside
         ``support``, by the bits it does mention (and, with ``second``, cache its cofactor by
@@ -186,10 +213,17 @@ class Extractor:
         if found is None:
             label = tuple(code_value(dom, min(sum(w for pos, w in weights if key[pos]), top))
                           for dom, top, weights in self._label_layout)
-            found = _Input(key, self._state_cube(self.env_next_bits, key), label,
+            found = _Input(key, self._mask(key), self._state_cube(self.env_next_bits, key), label,
                            _sort_key(label))
             self._input_records[key] = found
         return found
+
+    def _mask(self, env_bits: tuple[bool, ...]) -> tuple[bool, ...]:
+        """Env bits (most significant first) with the transient inputs' bits false."""
+        if not self.transient_positions:
+            return env_bits
+        return tuple(False if k in self.transient_positions else b
+                     for k, b in enumerate(env_bits))
 
     def _walk(self, f: Function, k: int) -> list[tuple[bool, ...]]:
         """The assignments to env′ bits k, k+1, … satisfying ``f``, least first."""
@@ -389,13 +423,16 @@ class Extractor:
         parent pursued the same goal (a search hint only, see :meth:`_entry`)."""
         queue: deque[int] = deque()
 
-        def node(bits: tuple[bool, ...], goal: int, hint: int | None = None) -> int:
-            key = (bits, goal)
-            found = index.get(key)
-            if found is not None:
-                return found
+        def node(bits: tuple[bool, ...], key: tuple[bool, ...], goal: int,
+                 hint: int | None = None) -> int:
+            """The node of state ``bits`` (``key``: masked) pursuing ``goal``, made when new."""
+            found = index.get((key, goal))
+            if found is None:
+                found = index[(key, goal)] = new(bits, goal, hint)
+            return found
+
+        def new(bits: tuple[bool, ...], goal: int, hint: int | None) -> int:
             n = len(states)
-            index[key] = n
             states.append(bits)
             goals.append(goal)
             hints.append(hint)
@@ -408,7 +445,13 @@ class Extractor:
                 ))
             return n
 
-        initial = [node(tuple(s[b] for b in cur_bits), 0) for s in self.initial_states()]
+        initial: list[int] = []
+        n_env = len(self.env_cur_bits)
+        for s in self.initial_states():  # distinct states: a node each
+            bits = tuple(s[b] for b in cur_bits)
+            initial.append(new(bits, 0, None))
+            # successors reach the first initial node of each masked key
+            index.setdefault((self._mask(bits[:n_env]) + bits[n_env:], 0), initial[-1])
         done = 0
         while queue:
             n = queue.popleft()
@@ -419,7 +462,7 @@ class Extractor:
             out = edges[n]
             for inp in self._inputs(allowed):
                 answer, new_goal = self._answer(options, towards, goal, inp)
-                out.append((inp, node(inp.key + answer, new_goal,
+                out.append((inp, node(inp.key + answer, inp.masked + answer, new_goal,
                                       hint if new_goal == goal else None)))
             done += 1
             if progress and done % 2000 == 0:
@@ -433,6 +476,7 @@ class Extractor:
             edges=tuple(tuple((inp.label, succ) for inp, succ in
                               sorted(e, key=lambda x: x[0].order)) for e in edges),
             initial=tuple(initial),
+            transient=self.transient,
         )
         stats = ExtractStats(machine.num_nodes, machine.num_edges, time.perf_counter() - t0)
         if progress:
@@ -478,11 +522,22 @@ class Extractor:
 def minimise(machine: Machine) -> Machine:
     """Merge equivalent nodes: the coarsest partition of nodes with equal valuations such that
     merged nodes send every input to merged successors (partition refinement).  The merged node
-    keeps the least goal index; initial nodes map to their blocks."""
+    keeps the least goal index; initial nodes map to their blocks.  With transient inputs,
+    non-initial nodes with valuations equal up to them may merge (the merged node keeps its
+    first node's valuation); initial nodes keep their whole valuation, so an initial node
+    merges with no node of another valuation."""
     block: dict[int, int] = {}
     ids: dict[object, int] = {}
-    for n in range(machine.num_nodes):
-        block[n] = ids.setdefault(machine.values[n], len(ids))
+    if machine.transient:
+        initial = set(machine.initial)
+        keep = [k for k, v in enumerate(machine.variables) if v.name not in machine.transient]
+        for n in range(machine.num_nodes):
+            vals = machine.values[n]
+            key = (tuple(vals[k] for k in keep), vals if n in initial else None)
+            block[n] = ids.setdefault(key, len(ids))
+    else:
+        for n in range(machine.num_nodes):
+            block[n] = ids.setdefault(machine.values[n], len(ids))
     while True:
         ids = {}
         new_block: dict[int, int] = {}
@@ -513,6 +568,7 @@ def minimise(machine: Machine) -> Machine:
             tuple((lbl, order[block[s]]) for lbl, s in machine.edges[r]) for r in reps
         ),
         initial=tuple(dict.fromkeys(order[block[n]] for n in machine.initial)),
+        transient=machine.transient,
     )
 
 

@@ -63,8 +63,9 @@ def runs(draw: st.DrawFn, info: ControllerInfo, max_steps: int = 20,
             break
         if not info.trans[node]:
             break
-        node = draw(st.sampled_from(info.trans[node]))
-        out.append(info.inputs_of(node))
+        k = draw(st.integers(0, len(info.trans[node]) - 1))
+        node, inputs = info.trans[node][k], info.edge_inputs(node)[k]
+        out.append(inputs)
     return out
 
 
@@ -90,8 +91,9 @@ def lasso(info: ControllerInfo, pattern: Sequence[int], start: int = 0
         succ = info.trans[node]
         if not succ:
             return out, -1
-        node = succ[pattern[k % len(pattern)] % len(succ)]
-        out.append(info.inputs_of(node))
+        pick = pattern[k % len(pattern)] % len(succ)
+        out.append(info.edge_inputs(node)[pick])
+        node = succ[pick]
         k += 1
     return out, seen[(node, k % len(pattern))]
 

@@ -3,7 +3,10 @@
 Checks, in order (each failure is a compiler bug, reported with a counterexample trace):
 
 1. shape: the machine's variables are the game's, its values lie in their domains, every edge's
-   label is its successor's input part and no node has two edges for one input;
+   label is its successor's input part — except for the game's *transient inputs*, those whose
+   current value no formula of ρe, ρs, Ji or Gj mentions (decided here from the IR by the
+   certifier's own walk, :func:`unread_inputs`; the machine may declare no other) — and no node
+   has two edges for one input;
 2. initial nodes satisfy θe ∧ θs, and there is one for every environment valuation with
    ∃s. θe (forall-exists semantics) or every state satisfying θe ∧ θs (robotics);
 3. every edge keeps ρe and ρs (vectorised evaluation over all edges);
@@ -13,7 +16,9 @@ Checks, in order (each failure is a compiler bug, reported with a counterexample
 5. liveness: for each Gj, drop the edges satisfying Gj; no non-trivial strongly connected
    component of the reachable rest may contain, for every Ji, an edge satisfying Ji.
 
-Ji and Gj are judged on edges (source values current, target values next).
+Ji and Gj are judged on edges (source values current, target values next).  An edge's next
+values are its label's for the inputs (which for a transient input may differ from the value its
+target stores: no formula reads that stored value) and its target's for the outputs.
 """
 
 from __future__ import annotations
@@ -26,7 +31,26 @@ import numpy.typing as npt
 from stride.compiler.certify import graph
 from stride.compiler.certify.evaluate import EvaluationError, SymbolTable, evaluate
 from stride.compiler.certify.symbolic import Encoding
-from stride.compiler.ir import Conjunct, Game, InitSemantics, Section, conj
+from stride.compiler.ir import (
+    Add,
+    And,
+    Compare,
+    Conjunct,
+    Const,
+    Expr,
+    Game,
+    Iff,
+    Implies,
+    InitSemantics,
+    Ite,
+    Not,
+    Or,
+    Section,
+    Sub,
+    Var,
+    Xor,
+    conj,
+)
 from stride.compiler.machine import Machine
 from stride.dsl.diagnostics import Diagnostic, Note, StrideError
 
@@ -51,6 +75,39 @@ class CertifyReport:
                 f"in {self.seconds:.3f} s")
 
 
+def _current_reads(e: Expr, out: set[str]) -> None:
+    """Add the variables whose current value ``e`` mentions to ``out``."""
+    stack = [e]
+    while stack:
+        match stack.pop():
+            case Var(name, primed):
+                if not primed:
+                    out.add(name)
+            case Const():
+                pass
+            case Not(a):
+                stack.append(a)
+            case And(args) | Or(args):
+                stack.extend(args)
+            case Implies(a, b) | Iff(a, b) | Xor(a, b) | Compare(_, a, b) | Add(a, b) | Sub(a, b):
+                stack += [a, b]
+            case Ite(c, a, b):
+                stack += [c, a, b]
+            case other:
+                raise EvaluationError(f"not an expression: {other!r}")
+
+
+def unread_inputs(game: Game) -> tuple[str, ...]:
+    """The game's transient inputs: the environment variables whose current value no formula of
+    ρe, ρs, Ji or Gj mentions (θe and θs may), in the game's order."""
+    read: set[str] = set()
+    for section in (Section.ENV_SAFETY, Section.SYS_SAFETY, Section.ENV_LIVENESS,
+                    Section.SYS_LIVENESS):
+        for c in game.section(section):
+            _current_reads(c.formula, read)
+    return tuple(v.name for v in game.env_vars if v.name not in read)
+
+
 def conjunct_name(section: Section, k: int, c: Conjunct) -> str:
     text = f"{section.slugs_name} #{k}"
     return f"{text} '{c.label}'" if c.label else text
@@ -61,6 +118,11 @@ class _Certifier:
         self.game, self.m, self.init = game, machine, init
         formulas = [c.formula for _, _, c in game.conjuncts()]
         self.table = SymbolTable(game.variables, formulas)
+        try:
+            self.transient = unread_inputs(game)
+        except EvaluationError as err:
+            raise CertificationError(Diagnostic.error(
+                f"cannot certify '{game.name}': {err}")) from None
         self.timings: dict[str, float] = {}
 
     # -- reporting ---------------------------------------------------------------------------
@@ -99,6 +161,10 @@ class _Certifier:
         if list(m.inputs) != [v.name for v in g.env_vars] or list(m.outputs) != [
                 v.name for v in g.sys_vars]:
             raise self.fail("orders its inputs or outputs unlike the game")
+        read = [n for n in m.transient if n not in self.transient]
+        if read:
+            raise self.fail(f"declares the input '{read[0]}' transient, but a formula of ρe, "
+                            "ρs or the liveness sections reads its current value")
         try:
             self.cols = self.table.columns(m.variables, m.values)
         except EvaluationError as err:
@@ -119,6 +185,8 @@ class _Certifier:
         self.src = np.asarray(src, dtype=np.int64)
         self.dst = np.asarray(dst, dtype=np.int64)
         in_pos = [k for k, v in enumerate(m.variables) if v.owner == "env"]
+        label_of: dict[str, npt.NDArray[np.int64]] = {}
+        """Per transient input, its value in each edge's label (its next value on the edge)."""
         # labels are numbered per label object (extraction shares one tuple among the edges
         # with the same input), so each object's values are checked and numbered once
         distinct: dict[int, int] = {}
@@ -139,13 +207,20 @@ class _Certifier:
             except (EvaluationError, IndexError) as err:
                 raise self.fail(f"has an edge label outside its domain: {err}") from None
             labels = per_object[which]
+            if var.name in self.transient:
+                label_of[var.name] = labels
+                continue
             bad = np.flatnonzero(labels != self.cols[var.name][self.dst])
             if bad.size:
                 e = int(bad[0])
-                raise self.fail(f"has an edge {src[e]} -> {dst[e]} whose label is not the "
-                                f"successor's value of '{var.name}'")
+                raise self.fail(
+                    f"has an edge {src[e]} -> {dst[e]} whose label is not the successor's "
+                    f"value of '{var.name}'",
+                    extra=[f"'{var.name}' is not a transient input (a formula of ρe, ρs or "
+                           "the liveness sections reads its current value), so a node's value "
+                           "of it must be the input of every edge into the node"])
         self.edge_cur = {k: c[self.src] for k, c in self.cols.items()}
-        self.edge_nxt = {k: c[self.dst] for k, c in self.cols.items()}
+        self.edge_nxt = {k: label_of.get(k, c[self.dst]) for k, c in self.cols.items()}
         seen, self.parent = graph.reachable(start, dst, list(dict.fromkeys(m.initial)))
         self.seen = np.asarray(seen, dtype=np.bool_)
         self.reach_nodes = [n for n in range(m.num_nodes) if seen[n]]

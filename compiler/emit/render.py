@@ -102,6 +102,7 @@ def c_header_context(t: Tables, prov: Provenance, annotate: bool = True) -> Cont
         "inputs": [_var_context(v) for v in t.inputs],
         "outputs": [_var_context(v) for v in t.outputs],
         "enum_vars": [_var_context(v) for v in t.variables if v.kind == "enum"],
+        "transient": list(t.transient),
     }
 
 
@@ -143,14 +144,18 @@ def python_context(t: Tables, prov: Provenance, annotate: bool = True) -> Contex
         "goal": t.goal,
         "init_input": t.init_input,
         "init_node": t.init_node,
+        "transient": list(t.transient),
     }
 
 
 def metadata(t: Tables, prov: Provenance, annotate: bool = True) -> dict[str, Any]:
-    """stride's part of the JSON file: variables, encodings, tables' shape, provenance."""
-    return {
+    """stride's part of the JSON file: variables, encodings, tables' shape, provenance.  With
+    transient inputs also ``transient_inputs`` and ``edge_input`` (per node, the input codes of
+    its ``trans`` successors, in that order: a successor's ``node_input`` may differ from its
+    edge's input in the transient inputs), and ``format_version`` 2."""
+    out: dict[str, Any] = {
         "format": "stride-controller",
-        "format_version": 1,
+        "format_version": 2 if t.transient else 1,
         "stride_version": stride.__version__,
         "name": t.name,
         "variables": [
@@ -184,6 +189,17 @@ def metadata(t: Tables, prov: Provenance, annotate: bool = True) -> dict[str, An
             "whose input part equals them is the next node, its outputs the answer"
         ),
     }
+    if t.transient:
+        out["transient_inputs"] = list(t.transient)
+        out["edge_input"] = [list(t.edge_input[t.edge_start[n]:t.edge_start[n + 1]])
+                             for n in range(t.num_nodes)]
+        out["semantics"] = (
+            "Mealy: at node n the environment gives its next inputs; the successor in 'trans' "
+            "at the position of their input code in 'edge_input'[n] is the next node, its "
+            "outputs the answer (a node's 'node_input' and 'state' hold the first input that "
+            "reached it; they equal its edges' inputs except in the 'transient_inputs', whose "
+            "current value no rule reads)")
+    return out
 
 
 def json_context(t: Tables, m: Machine, prov: Provenance, annotate: bool = True) -> Context:

@@ -16,6 +16,12 @@ Tables (compressed sparse rows):
 
 A step looks the input code up by binary search in its node's slice: no edge = the environment
 broke its assumptions.
+
+Transient inputs (:mod:`stride.compiler.transient`; ``Tables.transient``): a non-initial node's
+``node_input`` holds the first input that reached it, and an edge's ``edge_input`` may differ
+from its target's ``node_input`` in the transient inputs' digits (only there:
+:meth:`Tables.input_key` zeroes them).  The step lookup is unchanged; initial nodes keep their
+whole input.
 """
 
 from __future__ import annotations
@@ -155,6 +161,8 @@ class Tables:
     edge_target: tuple[int, ...]
     init_input: tuple[int, ...]
     init_node: tuple[int, ...]
+    transient: tuple[str, ...] = ()
+    """The transient inputs, in input order (see the module docstring)."""
 
     @property
     def num_nodes(self) -> int:
@@ -192,6 +200,13 @@ class Tables:
     def pack(self, side: tuple[VarCodec, ...], values: dict[str, Value]) -> int:
         return sum(c.code(values[c.name]) * c.stride for c in side)
 
+    def input_key(self, code: int) -> int:
+        """The input code ``code`` with the transient inputs' digits zero."""
+        for c in self.inputs:
+            if c.name in self.transient:
+                code -= (code // c.stride) % c.size * c.stride
+        return code
+
     def unpack(self, side: tuple[VarCodec, ...], code: int) -> dict[str, Value]:
         return {c.name: c.value((code // c.stride) % c.size) for c in side}
 
@@ -222,6 +237,12 @@ def build_tables(machine: Machine, name: str) -> Tables:
     node_input = tuple(packed(vals, in_pos) for vals in machine.values)
     node_output = tuple(packed(vals, out_pos) for vals in machine.values)
     label_pos = list(enumerate(inputs))
+    transient = [c for c in inputs if c.name in machine.transient]
+
+    def key(code: int) -> int:
+        for c in transient:
+            code -= (code // c.stride) % c.size * c.stride
+        return code
     edge_start = [0]
     edge_input: list[int] = []
     edge_target: list[int] = []
@@ -233,7 +254,7 @@ def build_tables(machine: Machine, name: str) -> Tables:
         for (code, succ), nxt in zip(rows, [*rows[1:], (-1, -1)][:len(rows)], strict=True):
             if code == nxt[0]:
                 raise ValueError(f"node {n} has two edges for one input")
-            if node_input[succ] != code:
+            if node_input[succ] != code and (not transient or key(node_input[succ]) != key(code)):
                 raise ValueError(f"edge {n} -> {succ}: the label is not the successor's input")
             edge_input.append(code)
             edge_target.append(succ)
@@ -254,4 +275,5 @@ def build_tables(machine: Machine, name: str) -> Tables:
         edge_target=tuple(edge_target),
         init_input=tuple(i for i, _ in init),
         init_node=tuple(n for _, n in init),
+        transient=tuple(c.name for c in transient),
     )

@@ -5,7 +5,9 @@ controller just chose (a runtime observation shows it unsafe), :meth:`Controller
 to the previous node and looks for a *known-safe* replacement: a successor, for the same inputs,
 of any node with the same valuation as the previous node.  Every such transition is an edge of
 the certified machine from an identical state, so it keeps ρs; and the machine's guarantees hold
-from every reachable node, so the run continues correctly from the replacement.
+from every reachable node, so the run continues correctly from the replacement.  With transient
+inputs (no rule reads their current value) "the same valuation" is the same up to them
+(:meth:`ControllerInfo.input_key`): no rule tells such states apart.
 """
 
 from __future__ import annotations
@@ -121,10 +123,11 @@ class Controller:
             if self._by_valuation is None:
                 self._by_valuation = {}
                 for n in range(info.num_nodes):
-                    key = (info.node_input[n], info.node_output[n])
+                    key = (info.input_key(info.node_input[n]), info.node_output[n])
                     self._by_valuation.setdefault(key, []).append(n)
             p = self._prev
-            twins = self._by_valuation[(info.node_input[p], info.node_output[p])]
+            twins = self._by_valuation[(info.input_key(info.node_input[p]),
+                                        info.node_output[p])]
             cands = {s for q in twins if (s := info.successor(q, code)) is not None}
         current = info.node_output[self.node]
         return sorted(n for n in cands if info.node_output[n] != current)

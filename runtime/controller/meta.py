@@ -1,4 +1,10 @@
-"""A controller's description, read from its JSON file: variables, codecs and the graph."""
+"""A controller's description, read from its JSON file: variables, codecs and the graph.
+
+A controller with *transient inputs* (inputs whose current value no rule reads; the JSON's
+``transient_inputs``) stores in each non-initial node the first input that reached it: compare a
+node's input part with given inputs by :meth:`ControllerInfo.input_key`, and follow an edge by
+its own input (:meth:`ControllerInfo.successor`, ``edge_input``), not by its target's.
+"""
 
 from __future__ import annotations
 
@@ -75,6 +81,10 @@ class ControllerInfo:
     trans: tuple[tuple[int, ...], ...]
     initial: tuple[int, ...]
     metadata: dict[str, Any]
+    edge_input: tuple[tuple[int, ...], ...] = ()
+    """Per node, the input code of each of its ``trans`` edges."""
+    transient: tuple[str, ...] = ()
+    """The transient inputs (see the module docstring)."""
 
     @property
     def num_nodes(self) -> int:
@@ -104,9 +114,21 @@ class ControllerInfo:
     def inputs_of(self, node: int) -> dict[str, Value]:
         return self.decode(self.inputs, self.node_input[node])
 
+    def input_key(self, code: int) -> int:
+        """The input code ``code`` with the transient inputs' digits zero: equal for a node's
+        input part and the input of every edge into it."""
+        for v in self.inputs:
+            if v.name in self.transient:
+                code -= (code // v.stride) % v.size * v.stride
+        return code
+
+    def edge_inputs(self, node: int) -> list[dict[str, Value]]:
+        """The inputs of ``node``'s edges, in the order of ``trans[node]``."""
+        return [self.decode(self.inputs, c) for c in self.edge_input[node]]
+
     def successor(self, node: int, code: int) -> int | None:
-        for s in self.trans[node]:
-            if self.node_input[s] == code:
+        for c, s in zip(self.edge_input[node], self.trans[node], strict=True):
+            if c == code:
                 return s
         return None
 
@@ -129,16 +151,27 @@ def read_info(path: str | Path) -> ControllerInfo:
     by_name = {v.name: v for v in variables}
     nodes = data["nodes"]
     count = meta["num_nodes"]
+    node_input = tuple(meta["node_input"])
+    trans = tuple(tuple(nodes[str(n)]["trans"]) for n in range(count))
+    labels = meta.get("edge_input")
+    if labels is None:  # no transient inputs: an edge's input is its target's
+        edge_input = tuple(tuple(node_input[s] for s in row) for row in trans)
+    else:
+        edge_input = tuple(tuple(row) for row in labels)
+        if [len(r) for r in edge_input] != [len(r) for r in trans]:
+            raise ControllerError(f"{p}: 'edge_input' does not match the nodes' 'trans' lists")
     return ControllerInfo(
         name=meta["name"],
         path=p,
         variables=variables,
         inputs=tuple(by_name[n] for n in meta["inputs"]),
         outputs=tuple(by_name[n] for n in meta["outputs"]),
-        node_input=tuple(meta["node_input"]),
+        node_input=node_input,
         node_output=tuple(meta["node_output"]),
         goal=tuple(nodes[str(n)]["rank"] for n in range(count)),
-        trans=tuple(tuple(nodes[str(n)]["trans"]) for n in range(count)),
+        trans=trans,
         initial=tuple(meta["initial"]),
         metadata=meta,
+        edge_input=edge_input,
+        transient=tuple(meta.get("transient_inputs", ())),
     )

@@ -119,13 +119,13 @@ def machine_of(info: ControllerInfo, game: Game) -> Machine | None:
     for n in range(info.num_nodes):
         full = {**info.inputs_of(n), **info.outputs_of(n)}
         values.append(tuple(full[k] for k in order))
-    pos = [order.index(k) for k in inputs]
     edges = []
     for n in range(info.num_nodes):
-        row = [(tuple(values[s][i] for i in pos), s) for s in info.trans[n]]
+        row = [(tuple(lbl[k] for k in inputs), s)
+               for lbl, s in zip(info.edge_inputs(n), info.trans[n], strict=True)]
         edges.append(tuple(sorted(row, key=lambda e: repr(e[0]))))
     return Machine(tuple(game.variables), inputs, outputs, tuple(values), tuple(info.goal),
-                   tuple(edges), tuple(info.initial))
+                   tuple(edges), tuple(info.initial), info.transient)
 
 
 def _recertified(json_path: Path, game: Game, progress: Progress | None) -> bool:

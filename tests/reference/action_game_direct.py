@@ -309,4 +309,4 @@ def projected(machine: Machine, game: ir.Game) -> Machine:
         assert len({label for label, _ in row}) == len(row)
     return Machine(game.variables, inputs, tuple(v.name for v in game.sys_vars),
                    tuple(tuple(vals[i] for i in pos) for vals in machine.values), machine.goal,
-                   edges, machine.initial)
+                   edges, machine.initial, tuple(n for n in machine.transient if n in inputs))

@@ -6,13 +6,16 @@ A machine is correct for the game (thesis eq. 2.7) when, under the chosen initia
 2. every initial node satisfies θe ∧ θs; under ``"forall-exists"`` every environment valuation e
    with ∃s. θe(e, s) has an initial node whose environment part is e; under ``"robotics"`` every
    state satisfying θe ∧ θs is an initial node;
-3. every edge (n, e′, m) keeps ρe(vₙ, vₘ) and ρs(vₙ, vₘ), and vₘ's environment part is e′;
+3. every edge (n, e′, m) keeps ρe(vₙ, v′) and ρs(vₙ, v′), where v′ is vₘ with its environment
+   part e′, and vₘ's environment part is e′ — except in the inputs whose current value no
+   formula of ρe, ρs, Ji, Gj reads (transient inputs: their stored value is never read);
 4. every reachable node answers every move e′ with ρe(vₙ, e′) (completeness);
 5. no reachable cycle meets every Ji infinitely often while missing some Gj forever: for each j,
    drop the edges satisfying Gj; a non-trivial strongly connected component of the rest whose
    edges cover every Ji is a run the environment plays by its assumptions and the system loses.
 
-Ji and Gj are judged on edges, i.e. on (source valuation, target valuation).  The check shares no
+Ji and Gj are judged on edges, i.e. on (source valuation, target valuation with the label's
+inputs).  The check shares no
 code with the compiler; it reports what it finds as plain messages naming the node, the edge and
 the conjunct's label.  Usage::
 
@@ -115,6 +118,10 @@ class _Checker:
         self.rho_s = _Conjuncts("sys_safety", game.sys_safety, self.names)
         self.assumptions = _Conjuncts("env_liveness", game.env_liveness, self.names)
         self.goals = _Conjuncts("sys_liveness", game.sys_liveness, self.names)
+        read = {k for part in (self.rho_e, self.rho_s, self.assumptions, self.goals)
+                for _, ev in part.items for k in ev.support_current}
+        self.exact_pos = [k for k in self.env_pos if k in read]
+        """Inputs whose current value is read: a node's value must be its edges' label's."""
         self.errors: list[str] = []
 
     # -- descriptions ---------------------------------------------------------------------
@@ -136,6 +143,13 @@ class _Checker:
         if sys is not None:
             for k, x in zip(self.sys_pos, sys, strict=True):
                 full[k] = x
+        return tuple(full)
+
+    def next_of(self, label: tuple[Value, ...], dst: int) -> tuple[Value, ...]:
+        """The next valuation of an edge: the label's inputs, the target's outputs."""
+        full = list(self.m.values[dst])
+        for k, x in zip(self.env_pos, label, strict=True):
+            full[k] = x
         return tuple(full)
 
     # -- the checks -----------------------------------------------------------------------
@@ -226,8 +240,8 @@ class _Checker:
             elif labels != sorted(labels) and labels != sorted(labels, key=self.domain_order):
                 self.errors.append(f"{self.node(src)}: edges are not sorted by input values")
             for label, dst in out:
-                cur, nxt = m.values[src], m.values[dst]
-                if tuple(nxt[p] for p in self.env_pos) != tuple(label):
+                cur, nxt = m.values[src], self.next_of(label, dst)
+                if any(m.values[dst][p] != nxt[p] for p in self.exact_pos):
                     self.errors.append(
                         f"{self.edge(src, label, dst)}: successor's inputs differ from the label"
                     )
@@ -267,7 +281,8 @@ class _Checker:
         edges = [(s, lab, d) for s, lab, d in m.iter_edges() if s in inside]
         # With no guarantee, the single trivially true Gj holds on every edge: nothing to find.
         for name, goal in self.goals.items:
-            kept = [e for e in edges if not goal.holds(m.values[e[0]], m.values[e[2]])]
+            kept = [e for e in edges
+                    if not goal.holds(m.values[e[0]], self.next_of(e[1], e[2]))]
             succ: dict[int, list[int]] = {}
             for s, _, d in kept:
                 succ.setdefault(s, []).append(d)
@@ -279,7 +294,8 @@ class _Checker:
                 uncovered = [
                     a_name
                     for a_name, a in self.assumptions.items
-                    if not any(a.holds(m.values[s], m.values[d]) for s, _, d in internal)
+                    if not any(a.holds(m.values[s], self.next_of(lab, d))
+                               for s, lab, d in internal)
                 ]
                 if uncovered:
                     continue

@@ -1,7 +1,9 @@
 """Strategy extraction written plainly from the rule documented in ``compiler/strategy.py``:
 every node's moves are cofactors of the whole relations by the node's whole state, inputs are
 picked one by one, nothing is cached.  The compiler's extractor caches cofactors, walks and
-picks; it must build the same machine, node for node."""
+picks; it must build the same machine, node for node.  Transient inputs: a non-initial node is
+found by its state with their bits false and its goal, and keeps the state that first reached
+it; initial nodes are one per initial state, and successors find the first of each key."""
 
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ from stride.compiler.ir import InitSemantics, Value
 from stride.compiler.machine import Machine
 from stride.compiler.solve import Solution
 from stride.compiler.strategy import bits_msb_first
+from stride.compiler.transient import transient_inputs
 
 
 def _cube(mgr, assignment: dict[int, bool]) -> Function:  # type: ignore[no-untyped-def]
@@ -63,17 +66,20 @@ def extract_naive(sol: Solution) -> Machine:
     edges: list[list[tuple[tuple[Value, ...], int]]] = []
     queue: deque[int] = deque()
 
-    def node(state: dict[int, bool], goal: int) -> int:
-        key = (tuple(state[b] for b in cur), goal)
-        if key not in index:
-            index[key] = len(states)
+    unread = set(bits_msb_first(sym, list(transient_inputs(sym.game)), False))
+
+    def node(state: dict[int, bool], goal: int, first: bool = False) -> int:
+        key = (tuple(False if b in unread else state[b] for b in cur), goal)
+        if key not in index or first:
+            index.setdefault(key, len(states))
             states.append(state)
             goal_of.append(goal)
             edges.append([])
-            queue.append(index[key])
+            queue.append(len(states) - 1)
+            return len(states) - 1
         return index[key]
 
-    initial = [node(s, 0) for s in starts]
+    initial = [node(s, 0, first=True) for s in starts]
     while queue:
         n = queue.popleft()
         state, goal = states[n], goal_of[n]
@@ -97,4 +103,4 @@ def extract_naive(sol: Solution) -> Machine:
         values=tuple(tuple(sym.decode(s, names).values()) for s in states),
         goal=tuple(goal_of),
         edges=tuple(tuple(sorted(e, key=lambda x: _key(x[0]))) for e in edges),
-        initial=tuple(initial))
+        initial=tuple(initial), transient=transient_inputs(sym.game))
