@@ -89,7 +89,9 @@ class _Input:
 
 
 class Extractor:
-    def __init__(self, solution: Solution) -> None:
+    def __init__(self, solution: Solution, merge_transient: bool = True) -> None:
+        """``merge_transient=False`` keys every node by its whole state (the machine of which
+        the merged one is the quotient; for tests and comparisons)."""
         if not solution.realizable:
             raise ValueError("an unrealizable game has no strategy; use the counter-strategy")
         self.sol = solution
@@ -101,7 +103,7 @@ class Extractor:
         self.sys_next_bits = bits_msb_first(sym, self.sys_names, True)
         self.sys_cur_bits = bits_msb_first(sym, self.sys_names, False)
         self.env_cur_bits = bits_msb_first(sym, self.env_names, False)
-        self.transient = transient_inputs(sym.game)
+        self.transient = transient_inputs(sym.game) if merge_transient else ()
         transient_bits = set(bits_msb_first(sym, list(self.transient), False))
         self._check_transient(transient_bits)
         self.transient_positions = frozenset(
@@ -584,6 +586,8 @@ def _sort_key(values: tuple[Value, ...]) -> tuple[tuple[int, object], ...]:
 
 
 def extract(solution: Solution, progress: Callable[[str], None] | None = None,
-            limit: int | None = None) -> tuple[Machine, ExtractStats]:
-    """The reachable explicit Mealy machine of a realizable solution."""
-    return Extractor(solution).extract(progress, limit)
+            limit: int | None = None, merge_transient: bool = True
+            ) -> tuple[Machine, ExtractStats]:
+    """The reachable explicit Mealy machine of a realizable solution (non-initial nodes up to
+    the transient inputs unless ``merge_transient`` is false)."""
+    return Extractor(solution, merge_transient).extract(progress, limit)
