@@ -109,6 +109,19 @@ class Extractor:
         self.transient_positions = frozenset(
             k for k, b in enumerate(self.env_cur_bits) if b in transient_bits)
         """Positions, in the env bits, of the transient inputs' bits."""
+        self._kept_runs: list[tuple[int, int, tuple[bool, ...]]] = []
+        """The env bits as runs (start, end, zeros): kept bits ``[start:end]`` followed by the
+        masked run ``zeros`` (see :meth:`_mask`)."""
+        k, n_env = 0, len(self.env_cur_bits)
+        while k < n_env:
+            j = k
+            while j < n_env and j not in self.transient_positions:
+                j += 1
+            z = j
+            while z < n_env and z in self.transient_positions:
+                z += 1
+            self._kept_runs.append((k, j, (False,) * (z - j)))
+            k = z
         z_next = sym.prime(solution.winning)
         self.reach = [g & z_next for g in sym.sys_live]
         self.entries: list[list[tuple[Function, Function]]] = [[] for _ in sym.sys_live]
@@ -172,6 +185,15 @@ class Extractor:
         self.entry_found = -1
         self._label_layout = self._layout(self.env_names, self.env_next_bits, primed=True)
         """How an input's label is decoded from its env′ bits (as :meth:`_decode_states`)."""
+        self._label_slices: list[tuple[int, int]] = []
+        """Per input, the slice of the env′ bits holding it (msb first)."""
+        k = 0
+        for name in self.env_names:
+            width = len(sym.bits[name].nxt)
+            self._label_slices.append((k, k + width))
+            k += width
+        self._values: list[dict[tuple[bool, ...], Value]] = [{} for _ in self.env_names]
+        """Per input, its value by its bits (decoded once per value)."""
         self._cube_memo: dict[tuple[tuple[int, ...], tuple[bool, ...]], Function] = {}
         """χ of one variable's bits (by position in a bit list) at given values, and of every
         prefix of a state's variables: nodes and inputs share most variables' values, so a
@@ -213,19 +235,31 @@ class Extractor:
         """The record of one input (env′ bits, most significant first), made once."""
         found = self._input_records.get(key)
         if found is None:
-            label = tuple(code_value(dom, min(sum(w for pos, w in weights if key[pos]), top))
-                          for dom, top, weights in self._label_layout)
+            label = tuple(self._value_of(k, key[start:end])
+                          for k, (start, end) in enumerate(self._label_slices))
             found = _Input(key, self._mask(key), self._state_cube(self.env_next_bits, key), label,
                            _sort_key(label))
             self._input_records[key] = found
+        return found
+
+    def _value_of(self, k: int, bits: tuple[bool, ...]) -> Value:
+        """Input k's value at its env′ bits ``bits`` (msb first), as :meth:`_decode_states`."""
+        found = self._values[k].get(bits)
+        if found is None:
+            dom, top, weights = self._label_layout[k]
+            start = self._label_slices[k][0]
+            code = sum(w for pos, w in weights if bits[pos - start])
+            found = self._values[k][bits] = code_value(dom, min(code, top))
         return found
 
     def _mask(self, env_bits: tuple[bool, ...]) -> tuple[bool, ...]:
         """Env bits (most significant first) with the transient inputs' bits false."""
         if not self.transient_positions:
             return env_bits
-        return tuple(False if k in self.transient_positions else b
-                     for k, b in enumerate(env_bits))
+        out: tuple[bool, ...] = ()
+        for start, end, zeros in self._kept_runs:
+            out += env_bits[start:end] + zeros
+        return out
 
     def _walk(self, f: Function, k: int) -> list[tuple[bool, ...]]:
         """The assignments to env′ bits k, k+1, … satisfying ``f``, least first."""
