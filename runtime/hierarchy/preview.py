@@ -156,15 +156,24 @@ def after(info: ControllerInfo, node: int, spec: ActionSpec, inputs: Mapping[str
     """The keyframes the planner commands from the node it moves to on ``inputs`` (the next
     discrete state, e.g. after a standing keyframe once the request changed), that node's
     own action first; empty if it stands."""
+    return after_walk(info, node, spec, inputs, limit)[0]
+
+
+def after_walk(info: ControllerInfo, node: int, spec: ActionSpec,
+               inputs: Mapping[str, object], limit: int
+               ) -> tuple[list[Keyframe], Preview | None]:
+    """:func:`after`'s keyframes and the :class:`Preview` of the walk after its first one
+    (where it ends: a crossing, a stand, ...; None when the planner stands on ``inputs``)."""
     try:
         succ = info.successor(node, info.input_code(inputs))
     except BadInput:
-        return []
+        return [], None
     if succ is None:
-        return []
+        return [], None
     action = info.outputs_of(succ)
     if str(action["step"]) == "stand":
-        return []
+        return [], None
     first = (dict(spec.steps)[str(action["step"])],
              {n: th for n, _, th in spec.turns}[str(action["turn"])])
-    return [first, *keyframes(info, succ, spec, inputs, limit - 1)]
+    pv = walk(info, succ, spec, inputs, limit - 1)
+    return [first, *pv.keyframes], pv

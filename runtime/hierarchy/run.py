@@ -52,6 +52,13 @@ class RunConfig:
     """Plan each step for a stand the action planner may command after the preview's last
     keyframe (:mod:`stride.runtime.locomotion.restart`); False: as before issue #8's
     session 4, the preview padded with straight steps only (benchmarks compare both)."""
+    settle_stands: bool = False
+    """Also choose a standing keyframe's weight shift for a stand the action planner may command
+    after the walk it starts (:meth:`.walker.Walker.shift_weight` with ``restarts``).  Off: with
+    the weight shifts of :mod:`stride.runtime.locomotion.restart` it changed no count on chapter
+    3 seeds 0–11 (the straight walk after a stand cannot reach the states the (8, 2) right turn
+    needs) and costs ~0.25 CPU s on a cold first path; with a 0.02 m shift added it removed those
+    nine misses but raised others (see ``restart.WEIGHT_SHIFTS``)."""
 
 
 @dataclass
@@ -193,11 +200,14 @@ class Hierarchy:
         return self._request_cache[key]
 
     def _restarts(self, pv: preview.Preview, nav: Controller,
-                  obs: Mapping[str, tuple[int, int]], cell: tuple[int, int]
+                  obs: Mapping[str, tuple[int, int]], cell: tuple[int, int], shown: int
                   ) -> list[tuple[preview.Keyframe, ...]]:
         """The walks the action planner may command after a stand where the preview ``pv``
-        ends (at a crossing: for every request the navigation planner may make there)."""
-        if not self.cfg.plan_stands or pv.end not in ("crossing", "stand"):
+        ends (at a crossing: for every request the navigation planner may make there);
+        ``shown``: the keyframes planned before it (none when they already fill the horizon,
+        where the decision maker does not settle)."""
+        if (not self.cfg.plan_stands or pv.end not in ("crossing", "stand")
+                or shown >= HORIZON):
             return []
         terrain = None
         reqs: list[str] = []
@@ -266,8 +276,10 @@ class Hierarchy:
                     if req == "stop":  # a stopped robot: every standing keyframe is a nav step
                         nav_out = self._nav_step(nav, obs, walker.t)
                         req = str(nav_out[f"{a}.action"])
-                    walker.shift_weight(res, preview.after(act.info, act.node, spec,
-                                                           act_inputs(t_nd, lateral), HORIZON))
+                    ahead, apv = preview.after_walk(act.info, act.node, spec,
+                                                    act_inputs(t_nd, lateral), HORIZON)
+                    walker.shift_weight(res, ahead, [] if apv is None or not cfg.settle_stands
+                                        else self._restarts(apv, nav, obs, cell, len(ahead)))
                 else:
                     kind = "walk"
                     dh, dtheta = turns[turn]
@@ -283,7 +295,7 @@ class Hierarchy:
                     target = self.world(cell, nx, ny)
                     ground = self._ground_at(cell, nx, ny)
                     pv = preview.walk(act.info, act.node, spec, given[-1], HORIZON - 1)
-                    restarts = self._restarts(pv, nav, obs, cell)
+                    restarts = self._restarts(pv, nav, obs, cell, len(pv.keyframes) + 1)
                     res = walker.step(steps_d[step], dtheta, heights[dz] / 1000.0, target, ground,
                                       push, pv.keyframes, restarts)
                     violations += res.violations

@@ -131,30 +131,53 @@ class Walker:
         s = -1.0 if self.stance == "left" else 1.0
         self.dy1, self.dy2 = s * self.params.delta_y1_d, s * self.params.delta_y2_d
 
-    def shift_weight(self, res: StepResult, preview: Sequence[horizon.Keyframe]) -> None:
+    def separation(self) -> float:
+        """The stance separation: the lateral distance (across the heading) between the stance
+        foot and the other foot (inf before both have landed)."""
+        other = [f for k, f in self.feet.items() if k != self.stance]
+        if not other or self.stance not in self.feet:
+            return math.inf
+        nrm = np.array([-math.sin(self.yaw), math.cos(self.yaw)])
+        return abs(float(np.dot(np.subtract(self.feet[self.stance][:2], other[0][:2]), nrm)))
+
+    def _futures(self, restarts: Sequence[tuple[horizon.Keyframe, ...]]
+                 ) -> tuple[tuple[horizon.Keyframe, ...], ...]:
+        """The walks after a stand as the walker plans them there: padded to ``HORIZON``."""
+        mid = self.params.middle_step_length
+        return tuple(tuple(padded(f, HORIZON, mid)) for f in restarts)
+
+    def shift_weight(self, res: StepResult, preview: Sequence[horizon.Keyframe],
+                     restarts: Sequence[tuple[horizon.Keyframe, ...]] = ()) -> None:
         """End a standing keyframe with the CoM moved, in double support, to the |Δy2| beside
-        the stance foot (the feet stay put, so Δy1 + Δy2 is kept) from which the previewed
-        keyframes have the best safe velocity plan; the CoM samples of ``res`` end there."""
+        the stance foot (at most the stance separation; the feet stay put, so Δy1 + Δy2 is
+        kept) from which the previewed keyframes have the best safe velocity plan; the CoM
+        samples of ``res`` end there.  ``restarts``: the robot may stand again after the last
+        previewed keyframe and then walk one of these — the shift then prefers a plan that
+        leaves the stance foot where each of them can be walked from (as :meth:`decide`)."""
         p = self.params
         s = -1.0 if self.dy2 < 0 else 1.0
         reach = self.dy1 + self.dy2
-        other = [f for k, f in self.feet.items() if k != self.stance]
-        nrm = np.array([-math.sin(self.yaw), math.cos(self.yaw)])
-        if other and self.stance in self.feet:
-            sep = abs(float(np.dot(np.subtract(self.feet[self.stance][:2], other[0][:2]), nrm)))
-        else:
-            sep = math.inf
         ahead = padded(preview, HORIZON, p.middle_step_length)
-        shifts = [m for m in WEIGHT_SHIFTS if m <= sep + 1e-9]
+        shifts = WEIGHT_SHIFTS[:restart.allowed(self.separation())]
         if not shifts:
             return
         m = np.asarray(shifts)
-        # every weight shift's plan at once (restart.search: horizon.plan from each start)
-        depth, cost = restart.search(p, ahead, np.full(len(m), p.v_apex_min), reach - s * m,
-                                     s * m)
+        starts = (p, ahead, np.full(len(m), p.v_apex_min), reach - s * m, s * m)
+        futures = self._futures(restarts)
+        depth = cost = None
+        if futures and len(preview) < HORIZON:
+            # every weight shift's plan at once (restart.search: horizon.plan from each start)
+            depth, cost = restart.search(*starts, settle=(
+                len(preview) - 1, lambda y1, y2, sep: restart.restartable(p, futures, y1, y2,
+                                                                          sep)))
+            if not (depth == len(ahead)).any():
+                depth = cost = None
+        if depth is None or cost is None:
+            depth, cost = restart.search(*starts)
         k = min(range(len(m)), key=lambda i: (-int(depth[i]), float(cost[i]),
                                               abs(shifts[i] - p.delta_y2_d)))
         dy2 = s * shifts[k]
+        nrm = np.array([-math.sin(self.yaw), math.cos(self.yaw)])
         shift = (dy2 - self.dy2) * nrm
         x, y, z = self.apex
         self.apex = (x + float(shift[0]), y + float(shift[1]), z)
@@ -173,9 +196,10 @@ class Walker:
         p = self.params
         ahead = padded([(d, delta_theta), *preview], HORIZON, d)
         self.planned = None
-        futures = tuple(restarts)
+        futures = self._futures(restarts)
         if futures and len(preview) + 1 < HORIZON and futures != self._unsettled:
-            settle = (len(preview), lambda y1, y2: restart.restartable(p, futures, y1, y2))
+            settle = (len(preview), lambda y1, y2, sep: restart.restartable(p, futures, y1, y2,
+                                                                            sep))
             self.planned = horizon.plan(p, ahead, self.v_apex, self.dy1, self.dy2,
                                         settle=settle)
             self.settled = self.planned.complete

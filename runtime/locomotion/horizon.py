@@ -170,8 +170,19 @@ class HorizonPlan:
         return min(self.first, key=lambda v: (self.first[v], v))
 
 
-Settle = tuple[int, Callable[[np.ndarray, np.ndarray], np.ndarray]]
-"""(i, keep): after keyframe ``i`` only the states (Δy1, Δy2) for which ``keep`` holds."""
+def separation(layer: Layer, grown: Layer, dtheta: float) -> np.ndarray:
+    """The stance separation after each step of ``grown`` (expanded from ``layer`` under a
+    keyframe of heading change ``dtheta``): the lateral distance, in the new frame, between the
+    foot that landed and the one it leaves, |R_c cos Δθ − R_n| with R = Δy1 + Δy2 (the lateral
+    plan's y_foot,n − y_foot,c; the waypoint line runs on through the current waypoint)."""
+    assert grown.parent is not None
+    r_c = (layer.y1 + layer.y2)[grown.parent]
+    return np.asarray(np.abs(r_c * np.cos(dtheta) - (grown.y1 + grown.y2)))
+
+
+Settle = tuple[int, Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]]
+"""(i, keep): after keyframe ``i`` only the states (Δy1, Δy2, stance separation) for which
+``keep`` holds."""
 
 
 def plan(p: KeyframeParams, keyframes: Sequence[Keyframe], v_c: float, dy1_c: float,
@@ -187,7 +198,8 @@ def plan(p: KeyframeParams, keyframes: Sequence[Keyframe], v_c: float, dy1_c: fl
     for i, (d, dtheta) in enumerate(keyframes):
         grown = expand(p, layer, d, dtheta, first=i == 0)
         if settle is not None and settle[0] == i and len(grown):
-            grown = grown.take(np.asarray(settle[1](grown.y1, grown.y2), dtype=bool))
+            sep = separation(layer, grown, dtheta)
+            grown = grown.take(np.asarray(settle[1](grown.y1, grown.y2, sep), dtype=bool))
         nxt = prune(grown, beam)
         if not len(nxt):
             break
