@@ -147,8 +147,6 @@ class Extractor:
         self.literals = {b: (~self.mgr.var(b), self.mgr.var(b))
                          for b in self.env_cur_bits + self.sys_cur_bits + self.env_next_bits}
         """Each current and input variable's negative and positive literal."""
-        self.env_next_literals = [(*self.literals[b], self.mgr.varset([b]))
-                                  for b in self.env_next_bits]
         self.sys_cur_varset = self.mgr.varset(self.sys_cur_bits)
         self.env_cur_varset = self.mgr.varset(self.env_cur_bits)
         self._first: dict[tuple[object, tuple[bool, ...]], Function] = {}
@@ -173,8 +171,6 @@ class Extractor:
                 if self.mgr.exists(target, others) == self.mgr.forall(target, others):
                     self._key_by(("entry", j, k), bound, second=True)
         self._input_memo: dict[Function, list[_Input]] = {}
-        self._suffixes: dict[tuple[Function, int], list[tuple[bool, ...]]] = {}
-        """The input walk's memo: the satisfying suffixes of a cofactor from bit k on."""
         self._pick_memo: dict[Function, tuple[bool, ...]] = {}
         self._answer_memo: dict[tuple[Function, Function, tuple[bool, ...]],
                                 tuple[tuple[bool, ...], bool]] = {}
@@ -221,13 +217,15 @@ class Extractor:
             self._second_bits[key] = [b for b in self.env_cur_bits if b in support]
 
     def _inputs(self, allowed: Function) -> list[_Input]:
-        """``enumerate_assignments(allowed, env′ bits)`` by one depth-first walk in the same
-        least-first order: each bit cofactored once per prefix instead of once per pick.
-        Memoised by the function, and the walk by (cofactor, bit): nodes whose states allow the
-        same inputs, or the same inputs after a common prefix, share the work."""
+        """``enumerate_assignments(allowed, env′ bits)``, the same inputs in the same
+        least-first order, by the manager's walk of the function's nodes
+        (:meth:`~stride.compiler.bdd.protocol.Manager.assignments`: no BDD operation when the
+        env′ bits are in level order).  Memoised by the function: nodes whose states allow the
+        same inputs share the work."""
         found = self._input_memo.get(allowed)
         if found is None:
-            found = [self._input(values) for values in self._walk(allowed, 0)]
+            found = [self._input(values)
+                     for values in self.mgr.assignments(allowed, self.env_next_bits)]
             self._input_memo[allowed] = found
         return found
 
@@ -259,30 +257,6 @@ class Extractor:
         out: tuple[bool, ...] = ()
         for start, end, zeros in self._kept_runs:
             out += env_bits[start:end] + zeros
-        return out
-
-    def _walk(self, f: Function, k: int) -> list[tuple[bool, ...]]:
-        """The assignments to env′ bits k, k+1, … satisfying ``f``, least first."""
-        bits = self.env_next_bits
-        if k == len(bits):
-            if f != self.mgr.true:
-                raise ValueError("the allowed inputs depend on more than the inputs")
-            return [()]
-        memo_key = (f, k)
-        found = self._suffixes.get(memo_key)
-        if found is not None:
-            return found
-        false, and_exists = self.mgr.false, self.mgr.and_exists
-        low_lit, high_lit, var = self.env_next_literals[k]
-        out: list[tuple[bool, ...]] = []
-        low = and_exists(f, low_lit, var)
-        # f's low cofactor is f itself only when f does not mention the bit: then so is the
-        # high one, and both values extend the same suffixes
-        high = f if low == f else and_exists(f, high_lit, var)
-        for value, g in ((False, low), (True, high)):
-            if g != false:
-                out += [(value, *rest) for rest in self._walk(g, k + 1)]
-        self._suffixes[memo_key] = out
         return out
 
     def _cube(self, assignment: dict[int, bool]) -> Function:

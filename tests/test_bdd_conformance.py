@@ -504,3 +504,36 @@ def test_cudd_memory_limit_raises_memory_error() -> None:
     with pytest.raises(MemoryError, match="pass a larger max_memory"):
         for i in range(20):  # 2^21 nodes in this order: more than 32 MB
             f = f | (m.var(i) & m.var(i + 20))
+
+
+@given(e=formulas, order=st.permutations(list(range(N))), data=st.data())
+def test_assignments_are_repeated_picks_on_every_back_end(
+    e: Expr, order: list[int], data: st.DataObject
+) -> None:
+    """``assignments`` lists what repeated least picks find, each excluded in turn: in level
+    order (one walk of the nodes) and in any other order (cofactors), on every back end."""
+    t = truth(e)
+    cover = sorted(support_of(t) | data.draw(var_subsets))
+    for over in ([v for v in order if v in cover], cover):
+        expected = []
+        rest = t
+        while (a := least(rest, over)) is not None:
+            expected.append(tuple(a[v] for v in over))
+            rest &= ~table_of(lambda x, a=a: all(bool(x >> v & 1) == b for v, b in a.items()))
+        for config in CONFIGS:
+            m = shared(config)
+            assert m.assignments(build(m, e), over) == expected, (config, e, over)
+    if len(cover) < N and support_of(t):
+        m = shared(CONFIGS[0])
+        with pytest.raises(ValueError):
+            m.assignments(build(m, e), sorted(support_of(t))[1:])
+
+
+def test_assignments_edge_cases(mgr: Any) -> None:
+    x, y = mgr.var(0), mgr.var(1)
+    assert mgr.assignments(mgr.false, [0, 1]) == []
+    assert mgr.assignments(mgr.true, []) == [()]
+    assert mgr.assignments(mgr.true, [1, 0]) == [(a, b) for a in (False, True)
+                                                  for b in (False, True)]
+    assert mgr.assignments(x | y, [0, 1]) == [(False, True), (True, False), (True, True)]
+    assert mgr.assignments(x ^ y, [1, 0]) == [(False, True), (True, False)]

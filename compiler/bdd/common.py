@@ -110,6 +110,71 @@ def least_path(
     return out if g == true else None
 
 
+def all_paths(
+    f: Function,
+    over: Sequence[int],
+    top_var: Callable[[Function], int | None],
+    cofactors: Callable[[Function], tuple[Function, Function]],
+    false: Function,
+    true: Function,
+) -> list[tuple[bool, ...]] | None:
+    """Every satisfying assignment to ``over`` (in level order) by one depth-first walk of the
+    nodes, least first (``False`` before ``True``, ``over[0]`` most significant): at the
+    current node's top variable the walk takes the low edge, then the high one; a variable
+    above it (which the node does not mention) takes both values.  ``None`` when ``f``
+    depends on a variable outside ``over``.  ``top_var``/``cofactors`` as for
+    :func:`least_path`."""
+    position = {v: k for k, v in enumerate(over)}
+    n = len(over)
+    out: list[tuple[bool, ...]] = []
+    stack: list[tuple[Function, int, tuple[bool, ...]]] = [(f, 0, ())]
+    pop, push = stack.pop, stack.append
+    while stack:
+        g, k, prefix = pop()
+        if g == false:
+            continue
+        if k == n:
+            if g != true:
+                return None
+            out.append(prefix)
+            continue
+        top = top_var(g)
+        if top == over[k]:
+            low, high = cofactors(g)
+            push((high, k + 1, (*prefix, True)))
+            push((low, k + 1, (*prefix, False)))
+        elif top is None or position.get(top, -1) > k:
+            push((g, k + 1, (*prefix, True)))
+            push((g, k + 1, (*prefix, False)))
+        else:
+            return None  # a variable outside ``over``
+    return out
+
+
+def all_by_cofactors(
+    f: Function,
+    over: Sequence[int],
+    cofactor: Callable[[Function, int, bool], Function],
+    false: Function,
+    true: Function,
+) -> list[tuple[bool, ...]] | None:
+    """:func:`all_paths` in any order, by successive cofactors."""
+    out: list[tuple[bool, ...]] = []
+
+    def go(g: Function, k: int, prefix: tuple[bool, ...]) -> bool:
+        if g == false:
+            return True
+        if k == len(over):
+            if g != true:
+                return False
+            out.append(prefix)
+            return True
+        return (go(cofactor(g, over[k], False), k + 1, (*prefix, False))
+                and go(cofactor(g, over[k], True), k + 1, (*prefix, True)))
+
+    return out if go(f, 0, ()) else None
+
+
 def least_by_cofactors(
     f: Function,
     over: Sequence[int],

@@ -25,6 +25,8 @@ from typing import Any
 
 import dd.cudd
 from stride.compiler.bdd.common import (
+    all_by_cofactors,
+    all_paths,
     check_index,
     check_indices,
     check_over,
@@ -367,6 +369,20 @@ class CuddManager:
             )
         else:
             out = least_by_cofactors(f, over, self._cofactor, self._false, self._true)
+        if out is None:
+            raise uncovered_error(self.support(f), over)
+        return out
+
+    def assignments(self, f: CuddFunction, over: Sequence[int]) -> list[tuple[bool, ...]]:
+        """Every satisfying assignment to ``over``, least first (see :mod:`.common`)."""
+        n = len(self._vars)
+        check_over(over, n)
+        bdd = self._bdd
+        levels = [bdd.level_of_var(self._names[v]) for v in over]
+        if all(a < b for a, b in zip(levels, levels[1:], strict=False)):
+            out = all_paths(f.node, over, self._top_var, _low_high, bdd.false, bdd.true)
+        else:
+            out = all_by_cofactors(f, over, self._cofactor, self._false, self._true)
         if out is None:
             raise uncovered_error(self.support(f), over)
         return out

@@ -33,6 +33,8 @@ import oxidd.bcdd
 import oxidd.bdd
 from oxidd.util import BooleanOperator
 from stride.compiler.bdd.common import (
+    all_by_cofactors,
+    all_paths,
     check_index,
     check_indices,
     check_over,
@@ -253,6 +255,19 @@ class OxiddManager:
             out = least_path(f, over, _node_var, _low_high, self._false, self._true)
         else:
             out = least_by_cofactors(f, over, self._cofactor, self._false, self._true)
+        if out is None:
+            raise uncovered_error(self.support(f), over)
+        return out
+
+    def assignments(self, f: Function, over: Sequence[int]) -> list[tuple[bool, ...]]:
+        """Every satisfying assignment to ``over``, least first (see :mod:`.common`)."""
+        n = len(self._vars)
+        check_over(over, n)
+        levels = [self._mgr.var_to_level(v) for v in over]
+        if all(a < b for a, b in zip(levels, levels[1:], strict=False)):
+            out = all_paths(f, over, _node_var, _low_high, self._false, self._true)
+        else:
+            out = all_by_cofactors(f, over, self._cofactor, self._false, self._true)
         if out is None:
             raise uncovered_error(self.support(f), over)
         return out

@@ -96,6 +96,12 @@ class Manager(Protocol):
         (:class:`ValueError` otherwise)."""
         ...
 
+    def assignments(self, f: Function, over: Sequence[int]) -> list[tuple[bool, ...]]:
+        """Every satisfying assignment to ``over``, as values in that order, least first (the
+        order of repeated :meth:`pick` with each pick excluded).  ``over`` must cover the
+        support of ``f`` (:class:`ValueError` otherwise)."""
+        ...
+
     def node_count(self, f: Function) -> int:
         """Inner nodes of ``f`` plus its terminals, as the back end counts them (one terminal
         with complement edges, i.e. oxidd's default and cudd; two for oxidd's plain BDDs)."""
