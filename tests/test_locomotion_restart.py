@@ -198,3 +198,28 @@ def test_concurrent_saves_keep_every_decision(tmp_path) -> None:
     finally:
         restart._MEMO.clear()
         restart._MEMO.update(saved)
+
+
+def test_a_stand_can_shift_its_weight_for_the_next_restart() -> None:
+    """Standing on the right foot 0.125 m from the waypoint line before seven straight steps
+    to a crossing where the walk may stand and then turn right two steps on (TURN): no weight
+    shift of WEIGHT_SHIFTS leaves the left foot near enough the line for that turn, the
+    near-foot shift does, and shift_weight takes it only when it is told of that restart."""
+    from stride.runtime.hierarchy.walker import NEAR_FOOT_SHIFTS
+
+    ahead = [(0.38, 0.0)] * 7
+    told = _standing(0.125, 1, 0.4)
+    told.shift_weight(told.stand(0.5), ahead, [TURN[:7]])
+    assert math.isclose(abs(told.dy2), NEAR_FOOT_SHIFTS[0])
+    assert math.isclose(told.dy1 + told.dy2, 0.125)
+    fut = tuple(padded(TURN[:7], HORIZON, P.middle_step_length))
+    settled = horizon.plan(P, ahead + [(0.38, 0.0)], told.v_apex, told.dy1, told.dy2, settle=(
+        6, lambda y1, y2, sep: restart.restartable(P, [fut], y1, y2, sep)))
+    assert settled.complete
+    for m in restart.WEIGHT_SHIFTS:
+        assert not horizon.plan(P, ahead + [(0.38, 0.0)], P.v_apex_min, 0.125 - m, m,
+                                settle=(6, lambda y1, y2, sep: restart.restartable(
+                                    P, [fut], y1, y2, sep))).complete, m
+    plain = _standing(0.125, 1, 0.4)
+    plain.shift_weight(plain.stand(0.5), ahead)
+    assert abs(plain.dy2) in restart.WEIGHT_SHIFTS

@@ -54,11 +54,14 @@ class RunConfig:
     session 4, the preview padded with straight steps only (benchmarks compare both)."""
     settle_stands: bool = False
     """Also choose a standing keyframe's weight shift for a stand the action planner may command
-    after the walk it starts (:meth:`.walker.Walker.shift_weight` with ``restarts``).  Off: with
-    the weight shifts of :mod:`stride.runtime.locomotion.restart` it changed no count on chapter
-    3 seeds 0–11 (the straight walk after a stand cannot reach the states the (8, 2) right turn
-    needs) and costs ~0.25 CPU s on a cold first path; with a 0.02 m shift added it removed those
-    nine misses but raised others (see ``restart.WEIGHT_SHIFTS``)."""
+    after the walk it starts (:meth:`.walker.Walker.shift_weight` with ``restarts``; the
+    near-foot shift ``walker.NEAR_FOOT_SHIFTS`` only for a plan that settles so).  Off by
+    default: measured on chapter 3 seeds 0–11 (issue #8, session 5) it removes the nine (8, 2)
+    misses of the default options (steps beyond b_safety 1/0/1/1/1/0/1/1/0/1/1/4 →
+    0/0/0/0/0/0/0/0/11/0/0/4, runs with no flagged step 3 → 8 of 12) but adds three push
+    violations (seeds 6, 7: walks it allows reach v_apex,max, where eq. 3.3 moves the foot two
+    fine cells) and seed 8 meets a turn two steps after a stand no line reaches; with
+    ``first_turn odd`` it turns 0 and 0 into 3 steps and 1 violation."""
 
 
 @dataclass

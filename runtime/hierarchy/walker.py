@@ -42,6 +42,9 @@ HORIZON = 8
 """Keyframes (this one and the previewed ones) the apex velocities are planned over."""
 WEIGHT_SHIFTS = restart.WEIGHT_SHIFTS
 """|Δy2| (m) a standing keyframe may leave the CoM at beside the stance foot."""
+NEAR_FOOT_SHIFTS = (0.02,)
+"""Weight shifts nearer the stance foot, used only when the plan they start leaves the robot
+where it can restart after the next stand (``restarts`` of :meth:`Walker.shift_weight`)."""
 
 
 def padded(keyframes: Sequence[horizon.Keyframe], n: int, d: float) -> list[horizon.Keyframe]:
@@ -158,24 +161,33 @@ class Walker:
         s = -1.0 if self.dy2 < 0 else 1.0
         reach = self.dy1 + self.dy2
         ahead = padded(preview, HORIZON, p.middle_step_length)
-        shifts = WEIGHT_SHIFTS[:restart.allowed(self.separation())]
-        if not shifts:
-            return
-        m = np.asarray(shifts)
-        starts = (p, ahead, np.full(len(m), p.v_apex_min), reach - s * m, s * m)
+        sep = self.separation()
         futures = self._futures(restarts)
-        depth = cost = None
+        choice: tuple[list[float], np.ndarray, np.ndarray] | None = None
         if futures and len(preview) < HORIZON:
+            # the near-foot shifts too, but only for a plan that settles for the next stand
+            cand = sorted([m for m in NEAR_FOOT_SHIFTS if m <= sep + 1e-9]
+                          + list(WEIGHT_SHIFTS[:restart.allowed(sep)]))
+            if cand:
+                mm = np.asarray(cand)
+                depth, cost = restart.search(
+                    p, ahead, np.full(len(mm), p.v_apex_min), reach - s * mm, s * mm,
+                    settle=(len(preview) - 1, lambda y1, y2, sp: restart.restartable(
+                        p, futures, y1, y2, sp)))
+                if (depth == len(ahead)).any():
+                    choice = (cand, depth, cost)
+        if choice is None:
+            shifts = list(WEIGHT_SHIFTS[:restart.allowed(sep)])
+            if not shifts:
+                return
+            mm = np.asarray(shifts)
             # every weight shift's plan at once (restart.search: horizon.plan from each start)
-            depth, cost = restart.search(*starts, settle=(
-                len(preview) - 1, lambda y1, y2, sep: restart.restartable(p, futures, y1, y2,
-                                                                          sep)))
-            if not (depth == len(ahead)).any():
-                depth = cost = None
-        if depth is None or cost is None:
-            depth, cost = restart.search(*starts)
-        k = min(range(len(m)), key=lambda i: (-int(depth[i]), float(cost[i]),
-                                              abs(shifts[i] - p.delta_y2_d)))
+            depth, cost = restart.search(p, ahead, np.full(len(mm), p.v_apex_min),
+                                         reach - s * mm, s * mm)
+            choice = (shifts, depth, cost)
+        shifts, depth, cost = choice
+        k = min(range(len(shifts)), key=lambda i: (-int(depth[i]), float(cost[i]),
+                                                   abs(shifts[i] - p.delta_y2_d)))
         dy2 = s * shifts[k]
         nrm = np.array([-math.sin(self.yaw), math.cos(self.yaw)])
         shift = (dy2 - self.dy2) * nrm

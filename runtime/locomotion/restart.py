@@ -48,14 +48,15 @@ TABLE = "restart_table.json"
 WEIGHT_SHIFTS = (0.05, 0.08, 0.11, 0.14, 0.17, 0.2)
 """|Δy2| (m) a standing keyframe may leave the CoM at beside the stance foot (ascending; the
 CoM stays between the feet, so a walk uses those up to its stance separation).  Measured, not
-adopted (issue #8, session 5): adding 0.02 m (the CoM nearly over the stance foot) puts the
-straight walk after a stand on a line nearer that foot — within ~0.1 m of the waypoint line,
-which a right turn two steps after the next stand needs and which no straight walk from 0.05 m
-gets nearer than ~0.17 m — and removes the nine (8, 2) misses of chapter 3 seeds 0–11, but the
-walks it allows run at up to v_apex,max, where two pushes need eq. 3.3 to move the foot two fine
-cells, and seed 8 meets a turn two steps after a stand that no line reaches, whose correction
-leaves a stand beyond b_safety (11 steps): 15 steps beyond b_safety and 3 violations against
-12 and 0."""
+adopted (issue #8, session 5): with 0.02 m too (the CoM nearly over the stance foot) the
+straight walk after a stand runs on a line nearer that foot — within ~0.1 m of the waypoint
+line, which a right turn two steps after the next stand needs and which no straight walk from
+0.05 m gets nearer than ~0.17 m — and the nine (8, 2) misses of chapter 3 seeds 0–11 go, but
+seed 8 then meets a turn two steps after a stand that no line reaches (11 steps: the turn's
+correction leaves the stand beyond b_safety, from where no straight walk gets back) and two
+pushes at v_apex,max need eq. 3.3 to move the foot two fine cells: 15 steps beyond b_safety and
+3 violations against 12 and 0.  (``RunConfig.settle_stands`` keeps the near-foot shift for
+stands whose plan needs it; it is off by default, see there.)"""
 GRID = 0.01
 """Spacing (m) of the foot-to-waypoint distances R decided (a state uses the nearest)."""
 
