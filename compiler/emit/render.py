@@ -212,11 +212,16 @@ def json_context(t: Tables, m: Machine, prov: Provenance, annotate: bool = True)
         bit_names.append(f"{v.name}@0.{v.lo}.{hi}")
         bit_names += [f"{v.name}@{b}" for b in range(1, v.bits)]
     nodes = []
+    bits_of: list[dict[object, list[int]]] = [{} for _ in t.variables]
+    """Per variable, the bits of each value met (offset binary, lowest bit first)."""
     for n, vals in enumerate(m.values):
         state: list[int] = []
-        for v, val in zip(t.variables, vals, strict=True):
-            code = v.code(val)
-            state += [(code >> b) & 1 for b in range(v.bits)]
+        for v, known, val in zip(t.variables, bits_of, vals, strict=True):
+            found = known.get(val)
+            if found is None:
+                code = v.code(val)
+                found = known[val] = [(code >> b) & 1 for b in range(v.bits)]
+            state += found
         lo, hi = t.edge_start[n], t.edge_start[n + 1]
         nodes.append({"id": n, "rank": t.goal[n], "state": state,
                       "trans": list(t.edge_target[lo:hi])})

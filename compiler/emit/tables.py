@@ -243,13 +243,21 @@ def build_tables(machine: Machine, name: str) -> Tables:
         for c in transient:
             code -= (code // c.stride) % c.size * c.stride
         return code
+
+    label_codes: dict[tuple[Value, ...], int] = {}
+    """Each distinct label's input code (labels recur on many edges)."""
+
+    def label_code(lbl: tuple[Value, ...]) -> int:
+        found = label_codes.get(lbl)
+        if found is None:
+            found = label_codes[lbl] = sum(c.code(lbl[k]) * c.stride for k, c in label_pos)
+        return found
+
     edge_start = [0]
     edge_input: list[int] = []
     edge_target: list[int] = []
     for n, out in enumerate(machine.edges):
-        rows = sorted(
-            (sum(c.code(lbl[k]) * c.stride for k, c in label_pos), succ) for lbl, succ in out
-        )
+        rows = sorted((label_code(lbl), succ) for lbl, succ in out)
         # a node may have no edge at all: the environment has no legal move there (it loses)
         for (code, succ), nxt in zip(rows, [*rows[1:], (-1, -1)][:len(rows)], strict=True):
             if code == nxt[0]:
