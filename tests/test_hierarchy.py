@@ -262,3 +262,28 @@ def test_the_walks_after_a_stand_are_what_the_action_planner_commands(compiled) 
             checked += 1
             break
     assert checked > 0
+
+
+def test_the_restart_table_is_built_with_the_planners(compiled, monkeypatch) -> None:
+    """planners() decides every standing state of every walk the action planner may command
+    after a stand (preview.standing_walks, padded as the walker plans them) and keeps them
+    beside the planners: each is then answered without searching, and the table names the
+    action controller it was built for (a second planners() call builds nothing)."""
+    import hashlib
+
+    from stride.runtime.hierarchy.preview import standing_walks
+    from stride.runtime.hierarchy.walker import HORIZON, padded
+    from stride.runtime.locomotion import restart
+
+    p = compiled.mission.keyframes["kf"].library.to_params()
+    walks = standing_walks(compiled.action.info, compiled.spec, HORIZON)
+    assert walks and all(stance in ("left", "right") and 0 < len(kfs) <= HORIZON
+                         for kfs, stance in walks)
+    act = compiled.directory / "hier_action" / "hier_action.json"
+    assert restart.built(hashlib.sha256(act.read_bytes()).hexdigest())
+    assert (compiled.directory / restart.TABLE).exists()
+    monkeypatch.setattr(restart, "walkable_from", lambda *a, **k: pytest.fail("searched"))
+    ks = list(range(len(restart.reach_grid(p))))
+    for kfs, stance in walks:
+        fut = tuple(padded(kfs, HORIZON, p.middle_step_length))
+        restart.restarts_from(p, fut, -1 if stance == "left" else 1, ks)

@@ -223,3 +223,19 @@ def test_a_stand_can_shift_its_weight_for_the_next_restart() -> None:
     plain = _standing(0.125, 1, 0.4)
     plain.shift_weight(plain.stand(0.5), ahead)
     assert abs(plain.dy2) in restart.WEIGHT_SHIFTS
+
+
+def test_build_decides_every_distance_and_is_remembered(tmp_path, monkeypatch) -> None:
+    """build() decides every R of the grid for each walk and tags the table; the tag is saved
+    and loaded with it, so another process knows the table is complete for that controller."""
+    monkeypatch.setattr(restart, "_MEMO", {})
+    monkeypatch.setattr(restart, "_BUILT", set())
+    short = tuple(padded(SHARP, HORIZON, P.middle_step_length))
+    added = restart.build(P, [(short, -1)], "controller-digest")
+    assert restart.built("controller-digest") and not restart.built("other")
+    assert set(restart._MEMO[(P, short, -1)]) == set(range(len(restart.reach_grid(P))))
+    assert added == restart.decided()
+    restart.save(tmp_path)
+    monkeypatch.setattr(restart, "_MEMO", {})
+    monkeypatch.setattr(restart, "_BUILT", set())
+    assert restart.load(tmp_path) == added and restart.built("controller-digest")

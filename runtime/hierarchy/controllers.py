@@ -184,4 +184,43 @@ def planners(path: str | Path, directory: str | Path, backend: str = "python",
         result[role] = ctrl
         nodes[role] = ctrl.info.num_nodes
     restart.load(out)
+    act_json = out / f"{mission.name}_action" / f"{mission.name}_action.json"
+    t0 = time.perf_counter()
+    if build_restart_table(mission, spec, result["action"].info, act_json, out, progress):
+        seconds["restart_table"] = time.perf_counter() - t0
     return Planners(mission, spec, result["navigation"], result["action"], nodes, seconds, out)
+
+
+def build_restart_table(mission: Mission, spec: ActionSpec, info: ControllerInfo,
+                        json_path: Path, directory: Path, progress: Progress | None = None
+                        ) -> bool:
+    """Decide, with the planners, every standing state of every walk the action planner may
+    command after a stand (:func:`.preview.standing_walks`, padded as the walker plans them)
+    and keep the table beside the planners, so that the first walk of a fresh directory does
+    not decide them as it goes; skipped when the table already holds them for this very
+    controller (its JSON's SHA-256).  Returns whether it built."""
+    from stride.runtime.hierarchy.preview import standing_walks
+    from stride.runtime.hierarchy.walker import HORIZON, padded
+
+    agent = mission.agents[0] if mission.agents else None
+    if agent is None or agent.keyframes is None or agent.keyframes not in mission.keyframes:
+        return False
+    try:
+        tag = hashlib.sha256(json_path.read_bytes()).hexdigest()
+    except OSError:
+        return False
+    if restart.built(tag):
+        return False
+    params = mission.keyframes[agent.keyframes].library.to_params()  # type: ignore[attr-defined]
+    walks = [(tuple(padded(kfs, HORIZON, params.middle_step_length)),
+              -1 if stance == "left" else 1)
+             for kfs, stance in standing_walks(info, spec, HORIZON)]
+    walks = sorted(set(walks))
+    if progress:
+        progress(f"deciding the restart table: {len(walks)} walks after a stand …")
+    restart.build(params, walks, tag)
+    try:
+        restart.save(directory)
+    except OSError:  # a read-only directory: the table is only a cache
+        pass
+    return True

@@ -177,3 +177,25 @@ def after_walk(info: ControllerInfo, node: int, spec: ActionSpec,
              {n: th for n, _, th in spec.turns}[str(action["turn"])])
     pv = walk(info, succ, spec, inputs, limit - 1)
     return [first, *pv.keyframes], pv
+
+
+def standing_walks(info: ControllerInfo, spec: ActionSpec, limit: int
+                   ) -> list[tuple[tuple[Keyframe, ...], str]]:
+    """Every walk the planner may command after one of its standing keyframes, with the stance
+    foot it stands on: for each standing node, from the discrete state it holds, its answer to
+    every request (crossing flags cleared, as :func:`after_stand` asks).  Sorted, each once —
+    the futures the keyframe decision maker asks :mod:`stride.runtime.locomotion.restart`
+    about (a walk's own states may reach a few more, decided when met)."""
+    out: set[tuple[tuple[Keyframe, ...], str]] = set()
+    for node in range(info.num_nodes):
+        if str(info.outputs_of(node)["step"]) != "stand":
+            continue
+        base = dict(info.inputs_of(node))
+        for flag in ("wrap_x", "wrap_y"):
+            if flag in base:
+                base[flag] = "none"
+        for req in SIDES:
+            ahead = after(info, node, spec, dict(base, req=req), limit)
+            if ahead:
+                out.add((tuple(ahead), str(base["stance"])))
+    return sorted(out)

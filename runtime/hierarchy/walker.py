@@ -42,6 +42,9 @@ HORIZON = 8
 """Keyframes (this one and the previewed ones) the apex velocities are planned over."""
 WEIGHT_SHIFTS = restart.WEIGHT_SHIFTS
 """|Δy2| (m) a standing keyframe may leave the CoM at beside the stance foot."""
+_SHIFTS: dict[object, float | None] = {}
+"""Memo of :meth:`Walker.shift_weight`'s choices (the same stand is met again and again: every
+standing keyframe while the navigation planner says stop)."""
 NEAR_FOOT_SHIFTS = (0.02,)
 """Weight shifts nearer the stance foot, used only when the plan they start leaves the robot
 where it can restart after the next stand (``restarts`` of :meth:`Walker.shift_weight`)."""
@@ -163,8 +166,27 @@ class Walker:
         ahead = padded(preview, HORIZON, p.middle_step_length)
         sep = self.separation()
         futures = self._futures(restarts)
+        key = (p, tuple(ahead), reach, s, restart.allowed(sep),
+               sum(1 for m in NEAR_FOOT_SHIFTS if m <= sep + 1e-9), futures)
+        if key not in _SHIFTS:
+            _SHIFTS[key] = self._best_shift(ahead, reach, s, sep, futures, len(preview))
+        dy2 = _SHIFTS[key]
+        if dy2 is None:
+            return
+        nrm = np.array([-math.sin(self.yaw), math.cos(self.yaw)])
+        shift = (dy2 - self.dy2) * nrm
+        x, y, z = self.apex
+        self.apex = (x + float(shift[0]), y + float(shift[1]), z)
+        self.dy1, self.dy2 = reach - dy2, dy2
+        res.com[-1, 1:3] = self.apex[:2]
+
+    def _best_shift(self, ahead: list[horizon.Keyframe], reach: float, s: float, sep: float,
+                    futures: tuple[tuple[horizon.Keyframe, ...], ...], shown: int
+                    ) -> float | None:
+        """:meth:`shift_weight`'s choice: the signed Δy2 to shift to (None: no shift fits)."""
+        p = self.params
         choice: tuple[list[float], np.ndarray, np.ndarray] | None = None
-        if futures and len(preview) < HORIZON:
+        if futures and shown < HORIZON:
             # the near-foot shifts too, but only for a plan that settles for the next stand
             cand = sorted([m for m in NEAR_FOOT_SHIFTS if m <= sep + 1e-9]
                           + list(WEIGHT_SHIFTS[:restart.allowed(sep)]))
@@ -172,14 +194,14 @@ class Walker:
                 mm = np.asarray(cand)
                 depth, cost = restart.search(
                     p, ahead, np.full(len(mm), p.v_apex_min), reach - s * mm, s * mm,
-                    settle=(len(preview) - 1, lambda y1, y2, sp: restart.restartable(
+                    settle=(shown - 1, lambda y1, y2, sp: restart.restartable(
                         p, futures, y1, y2, sp)))
                 if (depth == len(ahead)).any():
                     choice = (cand, depth, cost)
         if choice is None:
             shifts = list(WEIGHT_SHIFTS[:restart.allowed(sep)])
             if not shifts:
-                return
+                return None
             mm = np.asarray(shifts)
             # every weight shift's plan at once (restart.search: horizon.plan from each start)
             depth, cost = restart.search(p, ahead, np.full(len(mm), p.v_apex_min),
@@ -188,13 +210,7 @@ class Walker:
         shifts, depth, cost = choice
         k = min(range(len(shifts)), key=lambda i: (-int(depth[i]), float(cost[i]),
                                                    abs(shifts[i] - p.delta_y2_d)))
-        dy2 = s * shifts[k]
-        nrm = np.array([-math.sin(self.yaw), math.cos(self.yaw)])
-        shift = (dy2 - self.dy2) * nrm
-        x, y, z = self.apex
-        self.apex = (x + float(shift[0]), y + float(shift[1]), z)
-        self.dy1, self.dy2 = reach - dy2, dy2
-        res.com[-1, 1:3] = self.apex[:2]
+        return s * shifts[k]
 
     def decide(self, d: float, delta_theta: float, preview: Sequence[horizon.Keyframe],
                restarts: Sequence[tuple[horizon.Keyframe, ...]] = ()) -> Choice | None:

@@ -129,6 +129,21 @@ def _take(plan: T, keep: np.ndarray) -> T:
     return dataclasses.replace(plan, **changes)  # type: ignore[type-var]
 
 
+def cheapest_per_key(key: np.ndarray, cost: np.ndarray) -> np.ndarray:
+    """For every distinct ``key``, in ascending key order, the index of its cheapest entry
+    (the lowest index among equally cheap ones): ``np.lexsort((cost, key))``'s first entry per
+    key, with one integer sort instead of a two-key sort."""
+    order = np.argsort(key, kind="stable")
+    k = key[order]
+    starts = np.flatnonzero(np.r_[True, k[1:] != k[:-1]])
+    c = cost[order]
+    seg = np.repeat(np.arange(len(starts)), np.diff(np.r_[starts, len(k)]))
+    pos = np.flatnonzero(c == np.minimum.reduceat(c, starts)[seg])
+    first = np.ones(len(pos), dtype=bool)
+    first[1:] = seg[pos][1:] != seg[pos][:-1]
+    return np.asarray(order[pos[first]])
+
+
 def prune(layer: Layer, beam: int) -> Layer:
     """Merge near-identical states (keeping the cheaper) and keep at most ``beam`` states plus
     the cheapest state of every surviving first-step velocity."""
@@ -138,11 +153,7 @@ def prune(layer: Layer, beam: int) -> Layer:
     k1 = np.clip(np.round(layer.y1 / MERGE[1]).astype(np.int64) + 2048, 0, 4095)
     k2 = np.clip(np.round(layer.y2 / MERGE[2]).astype(np.int64) + 2048, 0, 4095)
     key = ((kv * 4096 + k1) * 4096 + k2) * 1024 + layer.root
-    order = np.lexsort((layer.cost, key))
-    k = key[order]
-    first = np.ones(len(order), dtype=bool)
-    first[1:] = k[1:] != k[:-1]
-    idx = order[first]
+    idx = cheapest_per_key(key, layer.cost)
     idx = idx[np.argsort(layer.cost[idx], kind="stable")]
     _, per_root = np.unique(layer.root[idx], return_index=True)
     chosen = np.union1d(idx[:beam], idx[per_root])

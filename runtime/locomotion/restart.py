@@ -80,22 +80,14 @@ def _prune_groups(layer: horizon.Layer, group: np.ndarray, beam: int
     assert max(int(group.max()), 1).bit_length() + bits_root + bits_v + 24 < 63
     by_root = (group << bits_root) | layer.root                        # (group, first v)
     key = (((by_root << bits_v) | kv) << 24) | (k1 << 12) | k2         # … and merge cell
-    order = np.lexsort((layer.cost, key))
-    k = key[order]
-    first = np.ones(len(order), dtype=bool)
-    first[1:] = k[1:] != k[:-1]
-    idx = order[first]
-    idx = idx[np.lexsort((layer.cost[idx], group[idx]))]
+    idx = horizon.cheapest_per_key(key, layer.cost)                    # in key order
+    by_cost = np.argsort(layer.cost[idx], kind="stable")
+    idx = idx[by_cost[np.argsort(group[idx][by_cost], kind="stable")]]  # group, cost, key
     g = group[idx]
     start = np.r_[0, np.nonzero(g[1:] != g[:-1])[0] + 1]
     rank = np.arange(len(idx)) - np.repeat(start, np.diff(np.r_[start, len(idx)]))
     keep = rank < beam
-    rr = by_root[idx]
-    head_order = np.lexsort((layer.cost[idx], rr))
-    h = rr[head_order]
-    head = np.ones(len(head_order), dtype=bool)
-    head[1:] = h[1:] != h[:-1]
-    keep[head_order[head]] = True
+    keep[horizon.cheapest_per_key(by_root[idx], layer.cost[idx])] = True
     chosen = np.sort(idx[keep])
     return layer.take(chosen), group[chosen]
 
@@ -191,7 +183,7 @@ def restarts_from(p: KeyframeParams, keyframes: tuple[horizon.Keyframe, ...], si
             answer[(k, c)] = False
         else:
             todo.append((k, c))
-    for m in sorted(WEIGHT_SHIFTS, key=lambda w: (abs(w - p.delta_y2_d), w)):
+    for m in WEIGHT_SHIFTS:
         if not todo:
             break
         here = [(k, c) for k, c in todo if m <= WEIGHT_SHIFTS[c - 1] + 1e-12]
@@ -234,6 +226,28 @@ def restartable(p: KeyframeParams, futures: Sequence[tuple[horizon.Keyframe, ...
     return ok
 
 
+_BUILT: set[str] = set()
+"""Tags (:func:`build`) of the walk sets whose every standing state this table has decided."""
+
+
+def build(p: KeyframeParams, walks: Sequence[tuple[tuple[horizon.Keyframe, ...], int]],
+          tag: str) -> int:
+    """Decide every foot-to-waypoint distance of :func:`reach_grid` for each (keyframes,
+    stance side) of ``walks`` (every weight shift allowed: the answer for a narrower stance is
+    searched when asked) and remember ``tag`` as built; returns the decisions added."""
+    before = decided()
+    ks = list(range(len(reach_grid(p))))
+    for kfs, side in walks:
+        restarts_from(p, tuple(kfs), side, ks)
+    _BUILT.add(tag)
+    return decided() - before
+
+
+def built(tag: str) -> bool:
+    """Whether :func:`build` ran for ``tag`` (in this process or a table it loaded)."""
+    return tag in _BUILT
+
+
 def code_digest() -> str:
     """A digest of the code the decisions come from — every module of the locomotion package
     (the decision maker's search, the Theorem 2.1.1–2.1.2 checks, the phase-space planner and
@@ -272,8 +286,8 @@ def save(directory: str | Path) -> Path:
         fcntl.flock(lock, fcntl.LOCK_EX)
         try:
             load(directory)
-            text = json.dumps({"code": code_digest(), "entries": _entries()}, indent=1,
-                              sort_keys=True) + "\n"
+            text = json.dumps({"code": code_digest(), "built": sorted(_BUILT),
+                               "entries": _entries()}, indent=1, sort_keys=True) + "\n"
             tmp = path.with_name(f".{TABLE}.{os.getpid()}")
             tmp.write_text(text, encoding="utf-8")
             tmp.replace(path)
@@ -300,8 +314,10 @@ def load(directory: str | Path) -> int:
             parsed.append(((p, kfs, int(e["side"])),
                            {int(k): {int(m): bool(good) for m, good in shifts.items()}
                             for k, shifts in e["restartable"].items()}))
+        tags = {str(t) for t in data.get("built", [])}
     except (OSError, ValueError, KeyError, TypeError, AttributeError):
         return 0
+    _BUILT.update(tags)
     # merged only once every entry has parsed: a half-broken table adds nothing
     read = 0
     for key, decisions in parsed:
