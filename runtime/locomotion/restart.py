@@ -19,7 +19,11 @@ The decisions are memoised per process and kept beside the compiled planners
 (:func:`save`, :func:`load`: ``restart_table.json`` in the controllers directory, valid while
 the locomotion package's code is unchanged), so a process that reuses the planners does not
 decide the same standing states again; :func:`save` merges under a lock with what the file
-holds, so concurrent walks do not lose each other's decisions.
+holds, so concurrent walks do not lose each other's decisions.  The planners' build fills it
+(:func:`build`, called by :func:`stride.runtime.hierarchy.controllers.planners` with every walk
+the action planner may command after a stand, tagged with that controller's digest), so even
+the first walk of a fresh directory finds its standing states decided; a state only a walk
+reaches (a narrower stance, a walk the enumeration misses) is decided when met.
 
 The hierarchy asks before a step after which the robot may stand (the last step the action
 planner's preview shows before a stand or a crossing into the next cell) and at a stand whose

@@ -111,6 +111,9 @@ def run(args: argparse.Namespace) -> int:
                  reuse=args.reuse)
     say(f"navigation planner {p.nodes['navigation']} nodes, action planner "
         f"{p.nodes['action']} nodes ({args.backend} tables)")
+    if "restart_table" in p.seconds:
+        say(f"restart table (standing states of every walk after a stand) decided in "
+            f"{p.seconds['restart_table']:.1f} s, kept in {ctrl_dir}")
     logs = []
     rows: list[dict[str, object]] = []
     timings: list[dict[str, object]] = []
