@@ -155,9 +155,12 @@ def _recertified(json_path: Path, game: Game, progress: Progress | None) -> bool
 
 
 def planners(path: str | Path, directory: str | Path, backend: str = "python",
-             progress: Progress | None = None, reuse: bool = False) -> Planners:
+             progress: Progress | None = None, reuse: bool = False,
+             restart_table: bool = True) -> Planners:
     """Compile (or reuse) both controllers of the mission at ``path`` under ``directory``
-    (``reuse``: keep a stale cached controller if it certifies against the current game)."""
+    (``reuse``: keep a stale cached controller if it certifies against the current game;
+    ``restart_table``: build the walks' restart table with them, :func:`build_restart_table`
+    — False leaves it to the walks, as before issue #8's session 5)."""
     mission, digest = read_mission(path)
     nav_game = lower(mission)
     act_game, spec = lower_action_mission(mission)
@@ -186,7 +189,8 @@ def planners(path: str | Path, directory: str | Path, backend: str = "python",
     restart.load(out)
     act_json = out / f"{mission.name}_action" / f"{mission.name}_action.json"
     t0 = time.perf_counter()
-    if build_restart_table(mission, spec, result["action"].info, act_json, out, progress):
+    if restart_table and build_restart_table(mission, spec, result["action"].info, act_json,
+                                             out, progress):
         seconds["restart_table"] = time.perf_counter() - t0
     return Planners(mission, spec, result["navigation"], result["action"], nodes, seconds, out)
 

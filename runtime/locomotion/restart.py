@@ -11,9 +11,14 @@ within b_safety of its waypoint) is the walker's own question at the stand
 (:meth:`stride.runtime.hierarchy.walker.Walker.shift_weight`): is there a weight shift within
 the stance separation from which :func:`.horizon.plan` (the same beam, over the same
 keyframes, padded by the caller to the walker's horizon) finds a complete plan?  It is
-answered here for R on a grid ``GRID`` m apart (a state uses the nearest grid point, the one
-approximation left), per weight shift, all starts in one vectorised search (:func:`search`),
-and the answer for a stance separation is read off the shifts it allows.
+answered here per weight shift, all starts in one vectorised search (:func:`search`), and the
+answer for a stance separation is read off the shifts it allows (a test compares it with
+``shift_weight``'s own choice).  Two approximations are left, both on the asking side: R is
+decided on a grid ``GRID`` m apart (a state uses the nearest grid point), and a plan asking
+about a state it has not walked yet takes the stance separation the lateral plan predicts
+(:func:`.horizon.separation`: the waypoint line running on through the current waypoint),
+which the feet the walker measures at the stand match only where the waypoints do lie on one
+line (not across a correction or a diagonal's fine-grid jog).
 
 The decisions are memoised per process and kept beside the compiled planners
 (:func:`save`, :func:`load`: ``restart_table.json`` in the controllers directory, valid while
@@ -26,8 +31,9 @@ the first walk of a fresh directory finds its standing states decided; a state o
 reaches (a narrower stance, a walk the enumeration misses) is decided when met.
 
 The hierarchy asks before a step after which the robot may stand (the last step the action
-planner's preview shows before a stand or a crossing into the next cell) and at a stand whose
-walk may stand again within the horizon: its velocity plan (or weight shift) then prefers to
+planner's preview shows before a stand or a crossing into the next cell) — and, with
+``RunConfig.settle_stands``, at a stand whose walk may stand again within the horizon: its
+velocity plan (or weight shift) then prefers to
 leave the stance foot where every walk the action planner may command after the stand can be
 walked from (:func:`restartable`, the ``settle`` of :func:`.horizon.plan`).
 """
