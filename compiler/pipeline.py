@@ -161,6 +161,36 @@ specifications have thousands, the hand-written ones tens) start the sifting sea
 static encoding, in parallel with it, rather than after it."""
 
 
+LARGE_GAME_CACHE = 1 << 23
+"""OxiDD apply-cache entries for a *large* game (:func:`game_manager`): 8.4 M, about 170 MB
+allocated up front (0.24 s), against the back end's default 2^20 (20 MB)."""
+LARGE_GAME_GC_NODES = 1 << 24
+"""Stored nodes (live + dead) below which the OxiDD adapter does not collect garbage on a
+large game: 16.8 M, about 590 MB at 35 bytes a node, against the default 2^20.  Each
+collection also costs the apply cache its entries, and the solver's fixpoint steps on the
+belief games reuse many of them: the two-obstacle joint belief solve (sifted order, CPU s)
+took 43 with the defaults, 29 with only the floor at 2^23, 15 with 2^22 cache entries and the
+floor at 2^24, 12 with 2^23 entries."""
+
+
+def large_game(game: Game) -> bool:
+    """The games sized as large: those with :data:`EARLY_SIFT_CONJUNCTS` safety conjuncts or
+    more (generated case-by-case tables and the belief games' per-cell rules; hand-written
+    games have tens)."""
+    return len(game.env_safety) + len(game.sys_safety) >= EARLY_SIFT_CONJUNCTS
+
+
+def game_manager(game: Game, backend: str, reordering: bool | None) -> Manager:
+    """A fresh BDD manager for ``game``: on oxidd, a large game (:func:`large_game`) gets a
+    larger apply cache and garbage-collection floor (:data:`LARGE_GAME_CACHE`,
+    :data:`LARGE_GAME_GC_NODES`); everything else the back end's defaults."""
+    if backend == "oxidd" and not reordering and large_game(game):
+        from stride.compiler.bdd.oxidd_backend import OxiddManager
+
+        return OxiddManager(cache_capacity=LARGE_GAME_CACHE, gc_threshold=LARGE_GAME_GC_NODES)
+    return make_manager(backend, reordering=reordering)
+
+
 def encode_ordered(
     game: Game,
     mgr: Manager,
@@ -215,7 +245,7 @@ def encode_ordered(
         if progress:
             progress("sifting did not finish in time; keeping the static order")
         return sym
-    fresh = make_manager(mgr.name, reordering=reordering)
+    fresh = game_manager(game, mgr.name, reordering)
     sifted = encode(game, fresh, levels=found, progress=progress)
     return _decide(sym, sifted, static_s, stopped, progress)
 
@@ -398,7 +428,7 @@ def _check(
     t0 = time.perf_counter()
     early = early_sift_search(game, backend, reordering) if ordering == "auto" else None
     try:
-        mgr = make_manager(backend, reordering=reordering)
+        mgr = game_manager(game, backend, reordering)
     except BaseException:
         if early is not None:
             early.cancel()

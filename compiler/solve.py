@@ -50,6 +50,9 @@ class SolveStats:
     x_iterations: int = 0
     attractor_rings: int = 0
     """Y rings that grew by cpre(live) alone, without X fixpoints (counted in y_iterations)."""
+    replayed_goals: int = 0
+    """Goals whose μY a Z iteration took over from the previous one unchanged (see
+    :func:`solve`: same target Gj ∧ Z′ and the previous Y inside Z)."""
     seconds: float = 0.0
     winning_nodes: int = 0
     peak_live_nodes: int = 0
@@ -152,6 +155,14 @@ def solve(
     (Z starts there instead of at ``true``): every successor of a reachable state is
     reachable, so the result is exactly W ∩ Reach, the verdict is the same, and the
     strategy covers every state a play can visit — usually at a fraction of the cost.
+
+    A goal's μY is a function of its target Gj ∧ Z′ and of Z, which only clips what the rings
+    add.  When a Z iteration meets goal j with the same target as the previous iteration did,
+    and that iteration's Y for j lies inside the current Z, the rings would come out the same:
+    every attractor ring's and X fixpoint's result lay inside that Y, so clipping them by the
+    smaller Z changes nothing, and each X fixpoint, warm-started from its own previous value,
+    stops at its first step.  The previous Y and strategy entries are then taken over instead
+    of recomputed (``stats.replayed_goals``) — typically the last, confirming Z iteration.
     """
     mgr = sym.mgr
     t0 = time.perf_counter()
@@ -165,6 +176,9 @@ def solve(
     entries: list[StrategyEntry] = []
     stopped_early = False
     previous_x: dict[tuple[int, int, int], Function] = {}
+    # goal j → (its target Gj ∧ Z′, its μY, its strategy entries, its rings) in the last
+    # Z iteration that computed it (see the docstring)
+    previous_y: dict[int, tuple[Function, Function, list[StrategyEntry], int]] = {}
     # Which assumptions can leave the quantifiers (see the X step below): those that do not
     # mention next-state system bits commute with ∃s′; those that mention no next-state bit
     # at all also commute with ∃e′.
@@ -179,6 +193,20 @@ def solve(
         record: list[StrategyEntry] = []
         for j, g in enumerate(goals):
             reach_goal = g & sym.prime(z)
+            before = previous_y.get(j)
+            if before is not None and before[0] == reach_goal and (before[1] & ~z) == mgr.false:
+                stats.replayed_goals += 1
+                _, y, entries_j, ring = before
+                record.extend(entries_j)
+                z = z & y
+                if verdict_only and not winning_initial(sym, z, init):
+                    stopped_early = True
+                    break
+                if progress:
+                    progress(f"Z iteration {stats.z_iterations}, goal {j + 1}/{len(goals)}: "
+                             f"same target and Y inside Z, {ring} rings taken over")
+                continue
+            first_entry = len(record)
             y = mgr.false
             ring = 0  # rings of either kind, numbering the strategy entries
             x_ring = 0  # rings that ran the X fixpoints, keying their warm starts
@@ -263,6 +291,7 @@ def solve(
                     y = new_y
                     break
                 y = new_y
+            previous_y[j] = (reach_goal, y, record[first_entry:], ring)
             z = z & y  # later goals of this iteration work in the smaller Z (still ⊇ W)
             if verdict_only and not winning_initial(sym, z, init):
                 stopped_early = True

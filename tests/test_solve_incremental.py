@@ -101,3 +101,16 @@ def test_belief_missions_match_textbook(example: str) -> None:
     sym = encode(game, make_manager("oxidd"))
     assert sym.sys_live and sym.env_live  # the rings and the X steps are exercised
     assert_same(sym, reachable=True)
+
+
+def test_confirming_iteration_taken_over() -> None:
+    """fig38_belief's second Z iteration meets both goals with the targets of the first and
+    the first's Y inside Z: both are taken over, not recomputed, and the solution is still the
+    textbook's entry by entry (the takeover is exact, see solve's docstring)."""
+    game = load(EXAMPLES / "fig38_belief.stride")
+    sym = encode(game, make_manager("oxidd"))
+    sol = solve(sym, reachable=True)
+    assert sol.stats.replayed_goals >= 1
+    assert sol.stats.z_iterations == 2
+    assert_same(sym, reachable=True)
+
