@@ -48,11 +48,36 @@ on the second core, 00:00 UTC 2026-12-15):
 """
 
 
+TRANSIENT_NOTE = """Before the transient inputs (t_nd, lateral, wrap_x, wrap_y: inputs whose
+current value no rule reads, so non-initial nodes are keyed by the state up to them,
+`compiler/transient.py`) and the node walk that enumerates a node's inputs
+(`Manager.assignments`), side by side: commit 438b35e against the transient-input commits, each
+compile a fresh process (`/tmp/s5/act.py`-style: `_compile_action` below), run alternately three
+times, medians; another helper's jobs on the second core (load 2–2.6), so wall seconds are noisy
+and CPU seconds are the figure to compare (04:42 UTC 2026-12-15):
+
+| game | code | nodes | edges | synthesis wall | synthesis CPU | process CPU | peak RSS |
+| --- | --- | --- | --- | --- | --- | --- | --- |
+| chapter 3 world | before | 43,036 | 146,296 | 18.1 s | 15.4 s | 18.3 s | 456 MB |
+| chapter 3 world | after | 21,456 | 77,508 | 16.5 s | 12.4 s | 14.6 s | 303 MB |
+| first_turn odd | before | 50,600 | – | 30.4 s | 21.9 s | 24.8 s | 506 MB |
+| first_turn odd | after | 26,404 | 104,688 | 20.9 s | 16.1 s | 18.4 s | 338 MB |
+
+The merged machines certify against the game (and the direct-way game); the 12 walks below give
+the same Table 3.1 columns as with the unmerged machine (the report before this change).
+"""
+
+
 def _flat_variant(text: str) -> str:
     """The chapter 3 mission without its stairs and second floor (one flat floor)."""
     return (text.replace("    's': stairs(up 0.2 m)\n", "").replace("'u': free(height 0.6 m)",
                                                                      "'u': free")
             .replace("....suuuuu", "....uuuuuu"))
+
+
+def _odd_variant(text: str) -> str:
+    """The chapter 3 mission with the keyframes option ``first_turn odd``."""
+    return text.replace("  turn_start away", "  first_turn odd\n  turn_start away", 1)
 
 
 @dataclass
@@ -169,6 +194,10 @@ def main(quick: bool = False) -> str:
         games = [("26 × 26, flat (no terrain variables)", flat)]
         if not quick:
             games.append(("26 × 26, chapter 3 world (stairs terrain)", MISSION))
+            odd = Path(tmp) / MISSION.name
+            odd.write_text(_odd_variant(MISSION.read_text()))
+            games.append(("26 × 26, first_turn odd (the chapter 3 world with keyframes "
+                          "option first_turn odd)", odd))
         rows: list[tuple[str, Synthesis]] = []
         for label, path in games:
             rows.append((label, _median_run([_compile_action(path) for _ in range(repeats)])))
@@ -218,7 +247,7 @@ def main(quick: bool = False) -> str:
               "height checked on execution, as before issue #8): " + ", ".join(
                   f"{label.split(',')[1].split('(')[0].strip()} in {r.direct:.1f} s"
                   for label, r in rows) + ".", "",
-              f"![phases]({FIGURE.name})", "", ENCODING_NOTE]
+              f"![phases]({FIGURE.name})", "", ENCODING_NOTE, "", TRANSIENT_NOTE]
     lines += ["", "## Automaton sizes", "",
               "| planner | stride | thesis | SLUGS on the authors' spec |",
               "| --- | --- | --- | --- |",
@@ -284,8 +313,7 @@ def _gaits(tmp: Path, after: Planners) -> list[Gait]:
     odd = tmp / "first_turn_odd"
     odd.mkdir()
     odd_path = odd / MISSION.name
-    odd_path.write_text(MISSION.read_text().replace("  turn_start away",
-                                                    "  first_turn odd\n  turn_start away", 1))
+    odd_path.write_text(_odd_variant(MISSION.read_text()))
     t0 = time.perf_counter()
     opt_in = planners(odd_path, odd / "controllers")
     odd_seconds = time.perf_counter() - t0
