@@ -8,8 +8,8 @@ build decides every standing state of every walk the action planner may command 
 (``controllers.build_restart_table``).  Measured side by side in one process, each variant from
 its own fresh directory (memos cleared): *before* (table left to the walks) and *after* (built
 with the planners), for the example's options and for the keyframes option ``first_turn odd``.
-Targets: every path, the first included, ≥ 100 steps per wall second; every walking step within
-b_safety with no violation and no collision.
+Targets: every path, the first included, ≥ 100 walking steps (stands not counted) per wall
+second; every walking step within b_safety with no violation and no collision.
 """
 
 from __future__ import annotations
@@ -69,12 +69,12 @@ def _walk(p: object, seeds: list[int]) -> list[Path_]:
         d0 = restart.decided()
         t0, c0 = time.perf_counter(), time.process_time()
         log = run(p, RunConfig(steps=200, seed=seed))  # type: ignore[arg-type]
-        out.append(Path_(seed, time.perf_counter() - t0, time.process_time() - c0, log.steps,
-                         log.over_b_safety, len(log.violations),
+        out.append(Path_(seed, time.perf_counter() - t0, time.process_time() - c0,
+                         log.walking_steps, log.over_b_safety, len(log.violations),
                          len(log.collisions) + len(log.coarse_collisions),
                          restart.decided() - d0))
-        print(f"  seed {seed}: {log.steps / out[-1].wall:.0f} steps/s, {log.over_b_safety} "
-              f"beyond b_safety", file=sys.stderr, flush=True)
+        print(f"  seed {seed}: {log.walking_steps / out[-1].wall:.0f} walking steps/s, "
+              f"{log.over_b_safety} beyond b_safety", file=sys.stderr, flush=True)
     return out
 
 
@@ -125,7 +125,7 @@ def _figure(variants: list[Variant]) -> Path:
         ax.axhline(100, color="k", lw=0.8, ls="--")
         ax.set_xticks(list(xs), [f"{r.seed}" for r in v.before])
         ax.set_xlabel("seed (paths in order, the first from a fresh directory)")
-        ax.set_ylabel("steps per wall second")
+        ax.set_ylabel("walking steps per wall second")
         ax.set_title(v.name)
         ax.legend(fontsize=7, loc="lower right")
     fig.tight_layout()
@@ -145,8 +145,8 @@ def report(variants: list[Variant]) -> str:
         low = min(v.after, key=_rate)
         flagged = [r for r in v.after if r.over or r.violations or r.collisions]
         lines.append(
-            f"- {v.name}: first path from a fresh directory {_rate(first):.0f} steps per wall "
-            f"second ({first.steps / first.cpu:.0f} per CPU second; before: "
+            f"- {v.name}: first path from a fresh directory {_rate(first):.0f} walking steps "
+            f"per wall second ({first.steps / first.cpu:.0f} per CPU second; before: "
             f"{_rate(v.before[0]):.0f}), slowest path {_rate(low):.0f} (target ≥ 100 on every "
             f"path: {'met' if _rate(low) >= 100 else 'not met'}); restart table built with the "
             f"planners in {v.table:.1f} s ({v.walks} walks after a stand; synthesis "
@@ -162,9 +162,9 @@ def report(variants: list[Variant]) -> str:
               "same either way (the table is a cache of the same decisions).", ""]
     for v in variants:
         lines += [f"## {v.name}", "",
-                  "| seed | before steps/s | before steps/CPU s | before new decisions | "
-                  "after steps/s | after steps/CPU s | after new decisions | steps > b_safety "
-                  "| violations | collisions |",
+                  "| seed | before walking steps/s | before per CPU s | before new decisions | "
+                  "after walking steps/s | after per CPU s | after new decisions | "
+                  "steps > b_safety | violations | collisions |",
                   "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         for b, a in zip(v.before, v.after, strict=True):
             lines.append(f"| {a.seed} | {_rate(b):.0f} | {b.steps / b.cpu:.0f} | "
@@ -173,7 +173,7 @@ def report(variants: list[Variant]) -> str:
         ratio = statistics.median(b.cpu / a.cpu for b, a in zip(v.before, v.after, strict=True))
         lines += ["", f"First path CPU before/after: {v.before[0].cpu / v.after[0].cpu:.2f}×; "
                   f"median over paths {ratio:.2f}×.", ""]
-    lines += [f"![steps per wall second, before and after]({FIGURE.name})", ""]
+    lines += [f"![walking steps per wall second, before and after]({FIGURE.name})", ""]
     return "\n".join(lines)
 
 

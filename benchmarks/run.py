@@ -20,7 +20,8 @@ from pathlib import Path
 
 REPORTS = Path(__file__).resolve().parent / "reports"
 BENCHMARKS = ("gridworld", "thesis_specs", "bdd_backends", "mission_language", "controllers",
-              "locomotion", "robots", "coordination", "belief", "action_planner")
+              "locomotion", "robots", "coordination", "belief", "action_planner",
+              "hierarchy_cold")
 """Benchmark modules, run in this order (the GR(1) engine's first)."""
 
 

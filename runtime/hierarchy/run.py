@@ -105,7 +105,13 @@ class RunLog:
 
     @property
     def steps(self) -> int:
+        """Actions executed (walking steps and stands): the Table 3.1 "steps" column."""
         return len(self.records)
+
+    @property
+    def walking_steps(self) -> int:
+        """Actions that moved a foot (stands excluded): what walking speed is counted in."""
+        return sum(1 for r in self.records if r.kind == "walk")
 
     def com_array(self) -> np.ndarray:
         return np.concatenate(self.com) if self.com else np.zeros((0, 4))

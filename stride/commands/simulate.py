@@ -133,8 +133,10 @@ def run(args: argparse.Namespace) -> int:
                      "steps_over_b_safety": log.over_b_safety})
         timings.append({"path": k + 1, "wall_seconds": round(wall, 3),
                         "cpu_seconds": round(cpu, 3),
-                        "steps_per_second": round(log.steps / max(wall, 1e-9), 1),
-                        "steps_per_cpu_second": round(log.steps / max(cpu, 1e-9), 1)})
+                        "walking_steps": log.walking_steps,
+                        "walking_steps_per_second": round(log.walking_steps / max(wall, 1e-9), 1),
+                        "walking_steps_per_cpu_second": round(log.walking_steps / max(cpu, 1e-9),
+                                                              1)})
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "simulate.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
@@ -156,11 +158,14 @@ def run(args: argparse.Namespace) -> int:
         f"{len(logs)} paths (runtime/hierarchy/analysis.py)\n{where.table()}\n",
         encoding="utf-8")
     print("path  steps  turns  waypoint corrections  collisions  violations  > b_safety"
-          "  steps/s  steps/CPU s")
+          "  walking  walking/s  walking/CPU s")
     for r, tm in zip(rows, timings, strict=True):
         print(f"{r['path']:>4}  {r['steps']:>5}  {r['turns']:>5}  {r['waypoint_corrections']:>20}"
               f"  {r['collisions']:>10}  {r['violations']:>10}  {r['steps_over_b_safety']:>10}"
-              f"  {tm['steps_per_second']:>7}  {tm['steps_per_cpu_second']:>11}")
+              f"  {tm['walking_steps']:>7}  {tm['walking_steps_per_second']:>9}"
+              f"  {tm['walking_steps_per_cpu_second']:>13}")
+    print("(steps: every action, stands included, as Table 3.1; walking: the steps that moved a "
+          "foot, the ones walking speed is counted in)")
     print(f"wrote {out / 'simulate.csv'}, {out / 'simulate.json'}, {out / 'safety.txt'}, {pic}")
     if args.render:
         from stride.runtime.hierarchy.scene import scene_frames
