@@ -51,10 +51,10 @@ on the second core, 00:00 UTC 2026-12-15):
 TRANSIENT_NOTE = """Before the transient inputs (t_nd, lateral, wrap_x, wrap_y: inputs whose
 current value no rule reads, so non-initial nodes are keyed by the state up to them,
 `compiler/transient.py`) and the node walk that enumerates a node's inputs
-(`Manager.assignments`), side by side: commit 438b35e against the transient-input commits, each
-compile a fresh process (`/tmp/s5/act.py`-style: `_compile_action` below), run alternately three
-times, medians; another helper's jobs on the second core (load 2–2.6), so wall seconds are noisy
-and CPU seconds are the figure to compare (04:42 UTC 2026-12-15):
+(`Manager.assignments`), side by side: commit 438b35e against the transient-input commits,
+`_compile_action` below in a fresh process per compile, run alternately three times, medians;
+another helper's jobs on the second core (load 2–2.6), so wall seconds are noisy and CPU
+seconds are the figure to compare (04:42 UTC 2026-12-15):
 
 | game | code | nodes | edges | synthesis wall | synthesis CPU | process CPU | peak RSS |
 | --- | --- | --- | --- | --- | --- | --- | --- |
