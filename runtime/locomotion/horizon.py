@@ -22,16 +22,14 @@ first choice is dropped while it can still reach the end of the horizon.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TypeVar
 
 import numpy as np
 from stride.runtime.locomotion.keyframes import KeyframeParams
-from stride.runtime.locomotion.lateral import plan_lateral, rotate_apex
-from stride.runtime.locomotion.pipm import plan_sagittal
-from stride.runtime.locomotion.safety import transition_safe
+from stride.runtime.locomotion.lateral import next_apex
+from stride.runtime.locomotion.pipm import orbit_velocity, switch_position
+from stride.runtime.locomotion.safety import screen
 
 MERGE = (0.01, 0.005, 0.005)
 """Grid (v, Δy1, Δy2) on which states of one layer count as the same."""
@@ -49,7 +47,6 @@ b_safety; the terminal cost prefers plans that end re-centred.  10 was the best 
 
 Keyframe = tuple[float, float]
 """(d, Δθ) of one walking step."""
-T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -87,46 +84,66 @@ def step_cost(p: KeyframeParams, dtheta: float, y1_c: np.ndarray, y2_c: np.ndarr
     return np.asarray(c1 * np.abs(dy1_d - y1) + c2 * np.abs(dy2_d - y2))
 
 
+_SAMPLES: dict[KeyframeParams, tuple[float, np.ndarray, np.ndarray]] = {}
+"""Per keyframe model: ω and the sampled v_apex,n of the first and of the later steps (the
+search asks for them every layer; ω is a property computed on each read)."""
+
+
+def samples(p: KeyframeParams) -> tuple[float, np.ndarray, np.ndarray]:
+    """(ω, every sampled velocity, every ``LOOKAHEAD_STRIDE``-th), computed once per model."""
+    got = _SAMPLES.get(p)
+    if got is None:
+        vs = p.velocity_samples()
+        got = _SAMPLES[p] = (p.omega, vs, vs[::LOOKAHEAD_STRIDE])
+    return got
+
+
 def expand(p: KeyframeParams, layer: Layer, d: float, dtheta: float, first: bool) -> Layer:
     """Every safe successor of every state of ``layer`` under keyframe (d, Δθ) that keeps the
     foot within b_safety of the waypoint (``first``: the executed step, all sampled
-    velocities; later steps every ``LOOKAHEAD_STRIDE``-th)."""
-    w = p.omega
-    vs = p.velocity_samples()
-    if not first:
-        vs = vs[::LOOKAHEAD_STRIDE]
-    safe = np.asarray(transition_safe(layer.v[:, None], vs[None, :], d, dtheta,
-                                      layer.y2[:, None], w, p.v_switch_max))
+    velocities; later steps every ``LOOKAHEAD_STRIDE``-th).
+
+    The arithmetic is that of :func:`.safety.transition_safe` on the grid (states × velocities),
+    then :func:`.lateral.rotate_apex`, :func:`.pipm.plan_sagittal` and
+    :func:`.lateral.plan_lateral` on the safe transitions, element by element, with what the
+    screen computed (the switch of A.8) reused and only the fields the search keeps formed."""
+    w, all_vs, later = samples(p)
+    vs = all_vs if first else later
+    safe, x_sw_grid, v_sw_grid = screen(layer.v[:, None], vs[None, :], d, dtheta,
+                                        layer.y2[:, None], w, p.v_switch_max)
     rows, cols = np.nonzero(safe)
     z = np.zeros(0)
     empty = Layer(z, z, z, z, np.zeros(0, dtype=np.int64))
     if not len(rows):
         return empty
-    rot = rotate_apex(layer.v[rows], layer.y1[rows], layer.y2[rows], dtheta)
-    sag = plan_sagittal(d, np.asarray(rot.v_x, dtype=float), vs[cols], w,
-                        np.asarray(rot.delta_x, dtype=float))
-    t1, t2 = np.asarray(sag.t_fhws), np.asarray(sag.t_shws)
-    fine = np.isfinite(t1) & np.isfinite(t2) & (t2 > 0.0)
+    # the rotated state of each safe transition (rotate_apex) and its sagittal plan
+    sin, cos = np.sin(dtheta), np.cos(dtheta)
+    v_c, y2_c = layer.v[rows], layer.y2[rows]
+    v_x = np.multiply(v_c, cos)
+    x_foot_c = np.negative(np.multiply(y2_c, sin))
+    v_n = vs[cols]
+    if x_sw_grid is None or v_sw_grid is None:
+        x_sw = np.asarray(switch_position(0.0, x_foot_c, v_x, d, d, v_n, w))
+        v_sw = np.asarray(orbit_velocity(x_sw, 0.0, v_x, x_foot_c, w))
+    else:
+        x_sw, v_sw = x_sw_grid[rows, cols], v_sw_grid[rows, cols]
+    ok = (x_sw >= 0.0) & (x_sw <= np.asarray(d)) & np.isfinite(v_sw) & (v_sw > 0.0)
+    ok = ok & (v_x > 0.0) & (v_n > 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t1 = np.log((x_sw - x_foot_c + v_sw / w) / (-x_foot_c + v_x / w)) / w
+        t2 = np.log((v_n / w) / (x_sw - np.asarray(d) + v_sw / w)) / w
+    fine = ok & np.isfinite(t1) & np.isfinite(t2) & (t2 > 0.0)
     if not fine.any():
         return empty
-    rows, cols = rows[fine], cols[fine]
-    rot, sag = _take(rot, fine), _take(sag, fine)
-    lat = plan_lateral(sag, rot)
-    y1 = np.asarray(lat.delta_y1_n, dtype=float)
-    y2 = np.asarray(lat.delta_y2_n, dtype=float)
-    keep = np.abs(y1 + y2) <= p.b_safety
+    sub = np.flatnonzero(fine)
+    rows, cols = rows[sub], cols[sub]
+    y1, y2 = next_apex(t1[sub], t2[sub], np.multiply(y2_c[sub], cos),
+                       -np.multiply(v_c[sub], sin), np.multiply(layer.y1[rows], cos), w)
+    keep = np.flatnonzero(np.abs(y1 + y2) <= p.b_safety)
     rows, cols, y1, y2 = rows[keep], cols[keep], y1[keep], y2[keep]
     lam = step_cost(p, dtheta, layer.y1[rows], layer.y2[rows], y1, y2)
     root = cols.astype(np.int64) if first else layer.root[rows]
     return Layer(vs[cols], y1, y2, layer.cost[rows] + lam, root, rows.astype(np.int64))
-
-
-def _take(plan: T, keep: np.ndarray) -> T:
-    """The entries ``keep`` of a plan whose array fields share one shape (scalars stay)."""
-    changes = {f.name: np.asarray(getattr(plan, f.name))[keep]
-               for f in dataclasses.fields(plan)  # type: ignore[arg-type]
-               if np.ndim(getattr(plan, f.name)) > 0}
-    return dataclasses.replace(plan, **changes)  # type: ignore[type-var]
 
 
 def cheapest_per_key(key: np.ndarray, cost: np.ndarray) -> np.ndarray:
@@ -201,10 +218,9 @@ def plan(p: KeyframeParams, keyframes: Sequence[Keyframe], v_c: float, dy1_c: fl
     """Plan the apex velocities of ``keyframes`` from the apex (v_apex,c, Δy1,c, Δy2,c);
     ``settle`` restricts the states after one keyframe (e.g. to those a walk can restart from
     after a stand, :mod:`.restart`)."""
-    vs = p.velocity_samples()
+    vs = samples(p)[1]
     layer = Layer(np.array([v_c]), np.array([dy1_c]), np.array([dy2_c]), np.zeros(1),
                   np.zeros(1, dtype=np.int64))
-    last: dict[float, float] = {}
     depth = 0
     for i, (d, dtheta) in enumerate(keyframes):
         grown = expand(p, layer, d, dtheta, first=i == 0)
@@ -215,7 +231,8 @@ def plan(p: KeyframeParams, keyframes: Sequence[Keyframe], v_c: float, dy1_c: fl
         if not len(nxt):
             break
         layer, depth = nxt, i + 1
-        last = {}
+    last: dict[float, float] = {}
+    if depth:  # the first-step velocities that reach the deepest layer, their least cost
         reach = np.abs(layer.y1 + layer.y2)
         total = layer.cost + TERMINAL_WEIGHT * np.abs(reach - (p.delta_y1_d + p.delta_y2_d))
         for r, c in zip(layer.root.tolist(), total.tolist(), strict=True):

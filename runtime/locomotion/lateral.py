@@ -138,3 +138,44 @@ def plan_lateral(sagittal: SagittalPlan, rotated: RotatedApex, tol: float = NEWT
         delta_y1_n=np.asarray(rotated.y_waypoint) - y_an, delta_y2_n=y_an - y_fn,
         iterations=iterations,
     )
+
+
+def next_apex(t_fhws: np.ndarray, t_shws: np.ndarray, delta_y: np.ndarray, v_y: np.ndarray,
+              y_waypoint: np.ndarray, omega: float, tol: float = NEWTON_TOLERANCE,
+              max_iter: int = NEWTON_MAX_ITERATIONS) -> tuple[np.ndarray, np.ndarray]:
+    """(Δy1,n, Δy2,n) of :func:`plan_lateral` for valid sagittal timings (finite, t_SHWS > 0)
+    and the rotated state (``delta_y``, ``v_y``, ``y_waypoint`` of :class:`RotatedApex`): the
+    same arithmetic, element by element — the same Newton–Raphson iterations with the exact
+    derivative — with each half step's exponential computed once and none of the plan's other
+    fields (what the horizon search keeps of thousands of candidate steps)."""
+    w = float(omega)
+    y_foot_c = np.negative(delta_y)
+    rel = np.subtract(0.0, y_foot_c)
+    vw = np.divide(v_y, w)
+    a, b = 0.5 * (rel + vw), 0.5 * (rel - vw)
+    ep = np.exp(np.multiply(w, t_fhws))
+    em = 1.0 / ep
+    y_sw = a * ep + b * em + y_foot_c        # the lateral state at the switch (A.1–A.2)
+    v_sw = np.multiply(w, a * ep - b * em)
+    ep = np.exp(np.multiply(w, t_shws))
+    em = 1.0 / ep
+    vw = np.divide(v_sw, w)
+    x = np.array(y_sw, dtype=float, copy=True)
+    dr: np.ndarray | None = None
+    for it in range(max_iter + 1):
+        rel = np.subtract(y_sw, x)
+        a, b = 0.5 * (rel + vw), 0.5 * (rel - vw)
+        r = np.multiply(w, a * ep - b * em)     # ẏ at the next apex: the residual
+        if np.all(np.abs(r) < tol):
+            y_an = a * ep + b * em + x
+            return np.asarray(y_waypoint) - y_an, y_an - x
+        if it == max_iter:
+            break
+        if dr is None:
+            dr = np.asarray(-w * np.sinh(w * t_shws), dtype=float)
+        if np.any(dr == 0.0):
+            raise PIPMError("Newton–Raphson: zero derivative, the residual does not depend on "
+                            "the foot placement (zero-duration phase?)")
+        x = x - np.where(np.abs(r) < tol, 0.0, r / dr)
+    raise PIPMError(f"Newton–Raphson did not converge to |r| < {tol} in {max_iter} iterations "
+                    f"(max |r| = {float(np.max(np.abs(r))):.3g})")

@@ -13,7 +13,12 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from stride.runtime.locomotion.pipm import ArrayLike, switch_velocity
+from stride.runtime.locomotion.pipm import (
+    ArrayLike,
+    orbit_velocity,
+    switch_position,
+    switch_velocity,
+)
 
 _EPS = 1e-12
 
@@ -126,6 +131,41 @@ def transition_safe(v_apex_c: ArrayLike, v_apex_n: ArrayLike, d: ArrayLike,
     ok = ok & switch_velocity_ok(v_c_rot, v_apex_n, d, omega, v_max, delta_c)
     positive = (np.asarray(v_apex_c) > 0.0) & (np.asarray(v_apex_n) > 0.0) & (np.asarray(d) > 0.0)
     return np.asarray(ok & positive)
+
+
+
+def screen(v_apex_c: np.ndarray, v_apex_n: np.ndarray, d: float, delta_theta: float,
+           delta_y2_c: np.ndarray, omega: float, v_max: float | None
+           ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """:func:`transition_safe` (stance known) of one keyframe (scalar d, Δθ) over a grid of
+    transitions, with the switch it computed kept: (safe, x_switch, v_switch), the switch of
+    the rotated state (None without ``v_max``), so the sagittal plans of the safe transitions
+    need not solve A.8 again.  Only the criteria that apply are evaluated (Theorem 2.1.1 when
+    straight; else Theorem 2.1.2 and the corollary of the stance side), each with the same
+    arithmetic as :func:`transition_safe`, so ``safe`` equals it element by element."""
+    if abs(delta_theta) < _EPS:
+        ok = theorem_2_1_1(v_apex_c, v_apex_n, d, omega)
+    else:
+        ahead = np.multiply(delta_y2_c, np.sin(delta_theta)) > 0.0
+        diff = _steering_difference(v_apex_c, v_apex_n, delta_theta)
+        w2 = np.square(omega)
+        d2 = np.square(d)
+        spread = 2.0 * np.abs(delta_y2_c) * np.asarray(d) * np.sin(np.abs(delta_theta))
+        # Corollary 1 ahead of the foot (d₊²), Corollary 2 behind it (d₋²)
+        upper = np.where(ahead, w2 * (d2 + spread), w2 * (d2 - spread))
+        ok = theorem_2_1_2(v_apex_c, delta_y2_c, delta_theta, omega) & (
+            (diff >= -w2 * d2 - _EPS) & (diff <= upper + _EPS))
+    x_sw: np.ndarray | None = None
+    v_sw: np.ndarray | None = None
+    if v_max is not None:
+        delta_c = np.multiply(delta_y2_c, np.sin(delta_theta))
+        v_c_rot = np.multiply(v_apex_c, np.cos(delta_theta))
+        x_sw = np.asarray(switch_position(0.0, np.negative(delta_c), v_c_rot, d, d, v_apex_n,
+                                          omega))
+        v_sw = np.asarray(orbit_velocity(x_sw, 0.0, v_c_rot, np.negative(delta_c), omega))
+        ok = ok & (np.isfinite(v_sw) & (v_sw <= v_max + _EPS))
+    positive = (np.asarray(v_apex_c) > 0.0) & (np.asarray(v_apex_n) > 0.0) & (np.asarray(d) > 0.0)
+    return np.asarray(ok & positive), x_sw, v_sw
 
 
 def max_heading_change(omega: float, delta_y2: float, v_apex_min: float,
