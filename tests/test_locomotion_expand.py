@@ -136,3 +136,35 @@ def test_next_apex_is_plan_lateral() -> None:
         y1, y2 = next_apex(np.asarray(sag.t_fhws)[fine], np.asarray(sag.t_shws)[fine],
                            r.delta_y, r.v_y, r.y_waypoint, P.omega)  # type: ignore[attr-defined]
         assert _same(y1, np.asarray(lat.delta_y1_n)) and _same(y2, np.asarray(lat.delta_y2_n))
+
+
+def reference_prune(layer: horizon.Layer, beam: int) -> horizon.Layer:
+    """:func:`.horizon.prune` as first written: a two-key sort, np.unique and np.union1d."""
+    kv = np.round(layer.v / horizon.MERGE[0]).astype(np.int64)
+    k1 = np.clip(np.round(layer.y1 / horizon.MERGE[1]).astype(np.int64) + 2048, 0, 4095)
+    k2 = np.clip(np.round(layer.y2 / horizon.MERGE[2]).astype(np.int64) + 2048, 0, 4095)
+    key = ((kv * 4096 + k1) * 4096 + k2) * 1024 + layer.root
+    order = np.lexsort((np.arange(len(key)), layer.cost, key))
+    k = key[order]
+    idx = order[np.r_[True, k[1:] != k[:-1]]]
+    idx = idx[np.argsort(layer.cost[idx], kind="stable")]
+    _, per_root = np.unique(layer.root[idx], return_index=True)
+    return layer.take(np.union1d(idx[:beam], idx[per_root]))
+
+
+@pytest.mark.parametrize("beam", [1, 5, 48])
+def test_prune_keeps_what_the_two_key_sort_keeps(beam: int) -> None:
+    rng = np.random.default_rng(beam)
+    for n in (1, 2, 30, 400):
+        layer = _layer(rng, n)
+        # ties: repeated states and equal costs, as the discrete velocity grid makes them
+        dup = rng.integers(0, n, n // 3)
+        v, y1, y2 = layer.v.copy(), layer.y1.copy(), layer.y2.copy()
+        v[dup], y1[dup], y2[dup] = v[0], y1[0], y2[0]
+        cost = np.round(layer.cost, 1)
+        root = rng.integers(0, 6, n)
+        lay = horizon.Layer(v, y1, y2, cost, root, np.arange(n, dtype=np.int64))
+        got, want = horizon.prune(lay, beam), reference_prune(lay, beam)
+        assert got.parent is not None and want.parent is not None
+        assert got.parent.tolist() == want.parent.tolist()
+        assert len(want) < n or n < 3

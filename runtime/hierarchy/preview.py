@@ -14,14 +14,37 @@ plans again from the next step.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import TypeVar
 
 from stride.compiler.abstractions.action import ActionSpec
 from stride.compiler.abstractions.action.geometry import OPPOSITE, SIDES
 from stride.runtime.controller.meta import BadInput, ControllerInfo
 
 Keyframe = tuple[float, float]
+R = TypeVar("R")
+
+_MEMO: dict[tuple[int, int], tuple[ControllerInfo, ActionSpec, dict[object, object]]] = {}
+"""Per (planner table, action spec): the previews already walked.  A table's answers never
+change, and the same discrete states recur step after step and path after path, so each
+preview is walked once per process (the objects are kept, so their ids stay theirs)."""
+
+
+def _memo(info: ControllerInfo, spec: ActionSpec, key: object, walk_: Callable[[], R]) -> R:
+    """``walk_()``, or what it returned before for ``key`` on this table and spec."""
+    slot = _MEMO.get((id(info), id(spec)))
+    if slot is None or slot[0] is not info or slot[1] is not spec:
+        slot = _MEMO[(id(info), id(spec))] = (info, spec, {})
+    memo = slot[2]
+    if key not in memo:
+        memo[key] = walk_()
+    return memo[key]  # type: ignore[return-value]
+
+
+def _copy(pv: Preview) -> Preview:
+    """A preview the caller may change without changing the memo's."""
+    return Preview(list(pv.keyframes), pv.end, pv.node, dict(pv.inputs), pv.side)
 
 
 def advance(spec: ActionSpec, x: int, y: int, h: int, stance: str, step: str, turn: str
@@ -55,7 +78,13 @@ def walk(info: ControllerInfo, node: int, spec: ActionSpec, inputs: Mapping[str,
          limit: int) -> Preview:
     """Up to ``limit`` keyframes (d, Δθ) the planner commands after the action of ``node``,
     which is executed from the discrete state in ``inputs`` (the planner's own input names),
-    and where the preview ends."""
+    and where the preview ends (memoised per table: :data:`_MEMO`)."""
+    return _copy(_memo(info, spec, ("walk", node, tuple(inputs.items()), limit),
+                       lambda: _walk(info, node, spec, inputs, limit)))
+
+
+def _walk(info: ControllerInfo, node: int, spec: ActionSpec, inputs: Mapping[str, object],
+          limit: int) -> Preview:
     steps = dict(spec.steps)
     turns = {n: th for n, _, th in spec.turns}
     cur = dict(inputs)
@@ -104,7 +133,16 @@ def after_stand(info: ControllerInfo, pv: Preview, spec: ActionSpec,
     stand (``terrain``: the next cell's profile, in worlds with stairs); before a stand, the
     walk that follows it.  A request of stop stands until the navigation planner names an
     exit: every exit but the U-turn is tried then.  Futures that walk on without standing
-    are not included (the horizon pads those with straight steps)."""
+    are not included (the horizon pads those with straight steps).  Memoised per table."""
+    key = ("after_stand", pv.node, pv.end, pv.side, tuple(pv.inputs.items()), tuple(requests),
+           terrain, limit, stands)
+    return list(_memo(info, spec, key,
+                      lambda: _after_stand(info, pv, spec, requests, terrain, limit, stands)))
+
+
+def _after_stand(info: ControllerInfo, pv: Preview, spec: ActionSpec,
+                 requests: Sequence[str], terrain: str | None, limit: int,
+                 stands: int) -> list[tuple[Keyframe, ...]]:
     base = dict(pv.inputs)
     starts: list[tuple[int, dict[str, object], bool]] = []
     if pv.end == "crossing" and pv.side is not None:
@@ -163,7 +201,16 @@ def after_walk(info: ControllerInfo, node: int, spec: ActionSpec,
                inputs: Mapping[str, object], limit: int
                ) -> tuple[list[Keyframe], Preview | None]:
     """:func:`after`'s keyframes and the :class:`Preview` of the walk after its first one
-    (where it ends: a crossing, a stand, ...; None when the planner stands on ``inputs``)."""
+    (where it ends: a crossing, a stand, ...; None when the planner stands on ``inputs``).
+    Memoised per table."""
+    ahead, pv = _memo(info, spec, ("after_walk", node, tuple(inputs.items()), limit),
+                      lambda: _after_walk(info, node, spec, inputs, limit))
+    return list(ahead), None if pv is None else _copy(pv)
+
+
+def _after_walk(info: ControllerInfo, node: int, spec: ActionSpec,
+                inputs: Mapping[str, object], limit: int
+                ) -> tuple[list[Keyframe], Preview | None]:
     try:
         succ = info.successor(node, info.input_code(inputs))
     except BadInput:

@@ -146,19 +146,35 @@ def expand(p: KeyframeParams, layer: Layer, d: float, dtheta: float, first: bool
     return Layer(vs[cols], y1, y2, layer.cost[rows] + lam, root, rows.astype(np.int64))
 
 
+def _segments(sorted_values: np.ndarray) -> np.ndarray:
+    """Where each run of equal entries of a sorted array starts (a boolean mask)."""
+    new = np.empty(len(sorted_values), dtype=bool)
+    new[:1] = True
+    np.not_equal(sorted_values[1:], sorted_values[:-1], out=new[1:])
+    return new
+
+
 def cheapest_per_key(key: np.ndarray, cost: np.ndarray) -> np.ndarray:
     """For every distinct ``key``, in ascending key order, the index of its cheapest entry
     (the lowest index among equally cheap ones): ``np.lexsort((cost, key))``'s first entry per
     key, with one integer sort instead of a two-key sort."""
+    if not len(key):
+        return np.zeros(0, dtype=np.int64)
     order = np.argsort(key, kind="stable")
-    k = key[order]
-    starts = np.flatnonzero(np.r_[True, k[1:] != k[:-1]])
+    new = _segments(key[order])
+    starts = np.flatnonzero(new)
+    seg = np.cumsum(new) - 1                          # each sorted entry's key segment
     c = cost[order]
-    seg = np.repeat(np.arange(len(starts)), np.diff(np.r_[starts, len(k)]))
     pos = np.flatnonzero(c == np.minimum.reduceat(c, starts)[seg])
-    first = np.ones(len(pos), dtype=bool)
-    first[1:] = seg[pos][1:] != seg[pos][:-1]
+    first = _segments(seg[pos])                       # the first (lowest index) of each key
     return np.asarray(order[pos[first]])
+
+
+def first_of_each(values: np.ndarray) -> np.ndarray:
+    """The position of the first occurrence of every distinct entry of ``values``, in
+    ascending value order (``np.unique(values, return_index=True)[1]``)."""
+    order = np.argsort(values, kind="stable")
+    return np.asarray(order[_segments(values[order])])
 
 
 def prune(layer: Layer, beam: int) -> Layer:
@@ -172,9 +188,10 @@ def prune(layer: Layer, beam: int) -> Layer:
     key = ((kv * 4096 + k1) * 4096 + k2) * 1024 + layer.root
     idx = cheapest_per_key(key, layer.cost)
     idx = idx[np.argsort(layer.cost[idx], kind="stable")]
-    _, per_root = np.unique(layer.root[idx], return_index=True)
-    chosen = np.union1d(idx[:beam], idx[per_root])
-    return layer.take(chosen)
+    chosen = np.zeros(len(layer), dtype=bool)        # the union, in index order
+    chosen[idx[:beam]] = True
+    chosen[idx[first_of_each(layer.root[idx])]] = True
+    return layer.take(np.flatnonzero(chosen))
 
 
 @dataclass(frozen=True)
