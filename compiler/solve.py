@@ -220,7 +220,10 @@ def solve(
                 # (Keeping Lp incrementally, Lp(Y ∪ F) = Lp(Y) ∨ Lp(F), and imaging X ∖ Y
                 # instead of X in the X steps are both correct and were measured: 1.5x faster
                 # on the two-obstacle joint belief game, 1.2-1.4x slower on the thesis' coarse
-                # CDC navigation spec, so neither is used.)
+                # CDC navigation spec, so neither is used.  Measured again once large games got
+                # a larger apply cache (pipeline.game_manager), same sifted order, CPU s: the
+                # joint game 16.8/13.1 in full, 15.1/13.6 incremental with X ∖ Y, 18.5/17.0
+                # incremental only in the ring after an X ring — no gain left.)
                 live_pre = sym.sys_trans.exists_and(live)
                 escape = sym.env_trans.exists_and(~live_pre)  # ∃e′. (ρe ∧ ¬Lp)
                 # Attractor ring: cpre(live) = ¬escape is part of every X fixpoint of this
