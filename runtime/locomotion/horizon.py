@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from stride.runtime.locomotion.keyframes import KeyframeParams
 from stride.runtime.locomotion.lateral import next_apex
-from stride.runtime.locomotion.pipm import orbit_velocity, switch_position
+from stride.runtime.locomotion.pipm import PIPMError
 from stride.runtime.locomotion.safety import screen
 
 MERGE = (0.01, 0.005, 0.005)
@@ -72,14 +72,17 @@ class Layer:
 
 
 def step_cost(p: KeyframeParams, dtheta: float, y1_c: np.ndarray, y2_c: np.ndarray,
-              y1: np.ndarray, y2: np.ndarray) -> np.ndarray:
+              y1: np.ndarray, y2: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
     """Algorithm 1's λ = c1|Δy1,d − Δy1,n| + c2|Δy2,d − Δy2,n|, the desired values signed for
-    the next stance side, sign = −sign(Δy1,c + Δy2,c) (Proposition 2.1.3 (ii))."""
+    the next stance side, sign = −sign(Δy1,c + Δy2,c) (Proposition 2.1.3 (ii)); with ``rows``
+    the current states (Δy1,c, Δy2,c) are a layer's and ``rows`` names each step's."""
     steering = abs(dtheta) > 1e-12
     side = -np.sign(y1_c + y2_c)
     side = np.where(side == 0.0, -1.0, side)
     dy1_d = side * (p.delta_y1_d_steering if steering else p.delta_y1_d)
     dy2_d = side * p.delta_y2_d
+    if rows is not None:
+        dy1_d, dy2_d = dy1_d[rows], dy2_d[rows]
     c1, c2 = (p.c1_steering, p.c2_steering) if steering else (p.c1, p.c2)
     return np.asarray(c1 * np.abs(dy1_d - y1) + c2 * np.abs(dy2_d - y2))
 
@@ -116,32 +119,45 @@ def expand(p: KeyframeParams, layer: Layer, d: float, dtheta: float, first: bool
     empty = Layer(z, z, z, z, np.zeros(0, dtype=np.int64))
     if not len(rows):
         return empty
-    # the rotated state of each safe transition (rotate_apex) and its sagittal plan
+    # the rotated state (rotate_apex) and what of the sagittal plan depends on it alone:
+    # computed once per state of the layer, taken for each of its safe transitions
     sin, cos = np.sin(dtheta), np.cos(dtheta)
-    v_c, y2_c = layer.v[rows], layer.y2[rows]
-    v_x = np.multiply(v_c, cos)
-    x_foot_c = np.negative(np.multiply(y2_c, sin))
-    v_n = vs[cols]
+    s_vx = np.multiply(layer.v, cos)
+    s_xfc = np.negative(np.multiply(layer.y2, sin))
+    x_foot_c = s_xfc[rows]
+    w2 = np.square(w)
     if x_sw_grid is None or v_sw_grid is None:
-        x_sw = np.asarray(switch_position(0.0, x_foot_c, v_x, d, d, v_n, w))
-        v_sw = np.asarray(orbit_velocity(x_sw, 0.0, v_x, x_foot_c, w))
+        # switch_position(0, x_foot_c, v_x, d, d, v_n, ω), then orbit_velocity (A.7–A.8)
+        step = np.subtract(d, s_xfc)[rows]
+        if np.any(step == 0.0):
+            raise PIPMError("switch_position: x_foot,n = x_foot,c, the orbits never switch "
+                            "(A.8)")
+        behind = np.square(np.subtract(0.0, s_xfc))
+        sq_vx = np.square(s_vx)
+        c = ((behind - np.square(np.subtract(d, d)))[rows]
+             + (np.square(vs)[cols] - sq_vx[rows]) / w2)
+        x_sw = 0.5 * (c / step + np.add(s_xfc, d)[rows])
+        rad = w2 * (np.square(np.subtract(x_sw, x_foot_c)) - behind[rows]) + sq_vx[rows]
+        with np.errstate(invalid="ignore"):
+            v_sw = np.where(rad >= 0.0, np.sqrt(np.maximum(rad, 0.0)), np.nan)
     else:
         x_sw, v_sw = x_sw_grid[rows, cols], v_sw_grid[rows, cols]
     ok = (x_sw >= 0.0) & (x_sw <= np.asarray(d)) & np.isfinite(v_sw) & (v_sw > 0.0)
-    ok = ok & (v_x > 0.0) & (v_n > 0.0)
+    ok = ok & (s_vx > 0.0)[rows] & (vs > 0.0)[cols]
     with np.errstate(invalid="ignore", divide="ignore"):
-        t1 = np.log((x_sw - x_foot_c + v_sw / w) / (-x_foot_c + v_x / w)) / w
-        t2 = np.log((v_n / w) / (x_sw - np.asarray(d) + v_sw / w)) / w
+        v_sw_w = v_sw / w
+        t1 = np.log((x_sw - x_foot_c + v_sw_w) / (-s_xfc + s_vx / w)[rows]) / w
+        t2 = np.log((vs / w)[cols] / (x_sw - np.asarray(d) + v_sw_w)) / w
     fine = ok & np.isfinite(t1) & np.isfinite(t2) & (t2 > 0.0)
     if not fine.any():
         return empty
     sub = np.flatnonzero(fine)
     rows, cols = rows[sub], cols[sub]
-    y1, y2 = next_apex(t1[sub], t2[sub], np.multiply(y2_c[sub], cos),
-                       -np.multiply(v_c[sub], sin), np.multiply(layer.y1[rows], cos), w)
+    y1, y2 = next_apex(t1[sub], t2[sub], np.multiply(layer.y2, cos),
+                       -np.multiply(layer.v, sin), np.multiply(layer.y1, cos), w, rows=rows)
     keep = np.flatnonzero(np.abs(y1 + y2) <= p.b_safety)
     rows, cols, y1, y2 = rows[keep], cols[keep], y1[keep], y2[keep]
-    lam = step_cost(p, dtheta, layer.y1[rows], layer.y2[rows], y1, y2)
+    lam = step_cost(p, dtheta, layer.y1, layer.y2, y1, y2, rows=rows)
     root = cols.astype(np.int64) if first else layer.root[rows]
     return Layer(vs[cols], y1, y2, layer.cost[rows] + lam, root, rows.astype(np.int64))
 
@@ -177,14 +193,18 @@ def first_of_each(values: np.ndarray) -> np.ndarray:
     return np.asarray(order[_segments(values[order])])
 
 
+def merge_cell(y: np.ndarray, size: float) -> np.ndarray:
+    """The merge grid's cell of a lateral offset: round(y / size), offset into 0…4095."""
+    return np.minimum(np.maximum(np.round(y / size).astype(np.int64) + 2048, 0), 4095)
+
+
 def prune(layer: Layer, beam: int) -> Layer:
     """Merge near-identical states (keeping the cheaper) and keep at most ``beam`` states plus
     the cheapest state of every surviving first-step velocity."""
     if not len(layer):
         return layer
     kv = np.round(layer.v / MERGE[0]).astype(np.int64)
-    k1 = np.clip(np.round(layer.y1 / MERGE[1]).astype(np.int64) + 2048, 0, 4095)
-    k2 = np.clip(np.round(layer.y2 / MERGE[2]).astype(np.int64) + 2048, 0, 4095)
+    k1, k2 = merge_cell(layer.y1, MERGE[1]), merge_cell(layer.y2, MERGE[2])
     key = ((kv * 4096 + k1) * 4096 + k2) * 1024 + layer.root
     idx = cheapest_per_key(key, layer.cost)
     idx = idx[np.argsort(layer.cost[idx], kind="stable")]

@@ -142,17 +142,22 @@ def plan_lateral(sagittal: SagittalPlan, rotated: RotatedApex, tol: float = NEWT
 
 def next_apex(t_fhws: np.ndarray, t_shws: np.ndarray, delta_y: np.ndarray, v_y: np.ndarray,
               y_waypoint: np.ndarray, omega: float, tol: float = NEWTON_TOLERANCE,
-              max_iter: int = NEWTON_MAX_ITERATIONS) -> tuple[np.ndarray, np.ndarray]:
+              max_iter: int = NEWTON_MAX_ITERATIONS, rows: np.ndarray | None = None
+              ) -> tuple[np.ndarray, np.ndarray]:
     """(Δy1,n, Δy2,n) of :func:`plan_lateral` for valid sagittal timings (finite, t_SHWS > 0)
     and the rotated state (``delta_y``, ``v_y``, ``y_waypoint`` of :class:`RotatedApex`): the
     same arithmetic, element by element — the same Newton–Raphson iterations with the exact
     derivative — with each half step's exponential computed once and none of the plan's other
-    fields (what the horizon search keeps of thousands of candidate steps)."""
+    fields (what the horizon search keeps of thousands of candidate steps).  With ``rows``
+    the rotated states are per starting state and ``rows`` names each step's (what depends
+    on the start alone is computed once per start)."""
     w = float(omega)
     y_foot_c = np.negative(delta_y)
     rel = np.subtract(0.0, y_foot_c)
     vw = np.divide(v_y, w)
     a, b = 0.5 * (rel + vw), 0.5 * (rel - vw)
+    if rows is not None:
+        a, b, y_foot_c, y_waypoint = a[rows], b[rows], y_foot_c[rows], np.asarray(y_waypoint)[rows]
     ep = np.exp(np.multiply(w, t_fhws))
     em = 1.0 / ep
     y_sw = a * ep + b * em + y_foot_c        # the lateral state at the switch (A.1–A.2)

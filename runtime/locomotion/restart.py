@@ -83,8 +83,8 @@ def _prune_groups(layer: horizon.Layer, group: np.ndarray, beam: int
     starting state): near-identical states merged, then per group the ``beam`` cheapest
     and the cheapest of every first-step velocity."""
     kv = np.maximum(np.round(layer.v / horizon.MERGE[0]).astype(np.int64), 0)
-    k1 = np.clip(np.round(layer.y1 / horizon.MERGE[1]).astype(np.int64) + 2048, 0, 4095)
-    k2 = np.clip(np.round(layer.y2 / horizon.MERGE[2]).astype(np.int64) + 2048, 0, 4095)
+    k1 = horizon.merge_cell(layer.y1, horizon.MERGE[1])
+    k2 = horizon.merge_cell(layer.y2, horizon.MERGE[2])
     bits_root = max(int(layer.root.max()), 1).bit_length()
     bits_v = max(int(kv.max()), 1).bit_length()
     assert max(int(group.max()), 1).bit_length() + bits_root + bits_v + 24 < 63
