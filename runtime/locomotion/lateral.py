@@ -160,8 +160,9 @@ def next_apex(t_fhws: np.ndarray, t_shws: np.ndarray, delta_y: np.ndarray, v_y: 
         a, b, y_foot_c, y_waypoint = a[rows], b[rows], y_foot_c[rows], np.asarray(y_waypoint)[rows]
     ep = np.exp(np.multiply(w, t_fhws))
     em = 1.0 / ep
-    y_sw = a * ep + b * em + y_foot_c        # the lateral state at the switch (A.1–A.2)
-    v_sw = np.multiply(w, a * ep - b * em)
+    aep, bem = a * ep, b * em
+    y_sw = aep + bem + y_foot_c              # the lateral state at the switch (A.1–A.2)
+    v_sw = np.multiply(w, aep - bem)
     ep = np.exp(np.multiply(w, t_shws))
     em = 1.0 / ep
     vw = np.divide(v_sw, w)
@@ -170,9 +171,11 @@ def next_apex(t_fhws: np.ndarray, t_shws: np.ndarray, delta_y: np.ndarray, v_y: 
     for it in range(max_iter + 1):
         rel = np.subtract(y_sw, x)
         a, b = 0.5 * (rel + vw), 0.5 * (rel - vw)
-        r = np.multiply(w, a * ep - b * em)     # ẏ at the next apex: the residual
-        if np.all(np.abs(r) < tol):
-            y_an = a * ep + b * em + x
+        aep, bem = a * ep, b * em
+        r = np.multiply(w, aep - bem)           # ẏ at the next apex: the residual
+        done = np.abs(r) < tol
+        if done.all():
+            y_an = aep + bem + x
             return np.asarray(y_waypoint) - y_an, y_an - x
         if it == max_iter:
             break
@@ -181,6 +184,6 @@ def next_apex(t_fhws: np.ndarray, t_shws: np.ndarray, delta_y: np.ndarray, v_y: 
         if np.any(dr == 0.0):
             raise PIPMError("Newton–Raphson: zero derivative, the residual does not depend on "
                             "the foot placement (zero-duration phase?)")
-        x = x - np.where(np.abs(r) < tol, 0.0, r / dr)
+        x = x - np.where(done, 0.0, r / dr)
     raise PIPMError(f"Newton–Raphson did not converge to |r| < {tol} in {max_iter} iterations "
                     f"(max |r| = {float(np.max(np.abs(r))):.3g})")
