@@ -151,12 +151,15 @@ def expand(p: KeyframeParams, layer: Layer, d: float, dtheta: float, first: bool
     fine = ok & np.isfinite(t1) & np.isfinite(t2) & (t2 > 0.0)
     if not fine.any():
         return empty
-    sub = np.flatnonzero(fine)
-    rows, cols = rows[sub], cols[sub]
-    y1, y2 = next_apex(t1[sub], t2[sub], np.multiply(layer.y2, cos),
+    if not fine.all():
+        sub = np.flatnonzero(fine)
+        rows, cols, t1, t2 = rows[sub], cols[sub], t1[sub], t2[sub]
+    y1, y2 = next_apex(t1, t2, np.multiply(layer.y2, cos),
                        -np.multiply(layer.v, sin), np.multiply(layer.y1, cos), w, rows=rows)
-    keep = np.flatnonzero(np.abs(y1 + y2) <= p.b_safety)
-    rows, cols, y1, y2 = rows[keep], cols[keep], y1[keep], y2[keep]
+    kept = np.abs(y1 + y2) <= p.b_safety
+    if not kept.all():
+        keep = np.flatnonzero(kept)
+        rows, cols, y1, y2 = rows[keep], cols[keep], y1[keep], y2[keep]
     lam = step_cost(p, dtheta, layer.y1, layer.y2, y1, y2, rows=rows)
     root = cols.astype(np.int64) if first else layer.root[rows]
     return Layer(vs[cols], y1, y2, layer.cost[rows] + lam, root, rows.astype(np.int64))
