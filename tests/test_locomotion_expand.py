@@ -168,3 +168,47 @@ def test_prune_keeps_what_the_two_key_sort_keeps(beam: int) -> None:
         assert got.parent is not None and want.parent is not None
         assert got.parent.tolist() == want.parent.tolist()
         assert len(want) < n or n < 3
+
+
+def reference_prune_groups(layer: horizon.Layer, group: np.ndarray, beam: int) -> np.ndarray:
+    """restart's per-group prune as first written (np.r_, np.repeat, np.sort): the kept
+    indices."""
+    kv = np.maximum(np.round(layer.v / horizon.MERGE[0]).astype(np.int64), 0)
+    k1 = np.clip(np.round(layer.y1 / horizon.MERGE[1]).astype(np.int64) + 2048, 0, 4095)
+    k2 = np.clip(np.round(layer.y2 / horizon.MERGE[2]).astype(np.int64) + 2048, 0, 4095)
+    bits_root = max(int(layer.root.max()), 1).bit_length()
+    bits_v = max(int(kv.max()), 1).bit_length()
+    by_root = (group << bits_root) | layer.root
+    key = (((by_root << bits_v) | kv) << 24) | (k1 << 12) | k2
+    order = np.lexsort((np.arange(len(key)), layer.cost, key))
+    k = key[order]
+    idx = order[np.r_[True, k[1:] != k[:-1]]]
+    by_cost = np.argsort(layer.cost[idx], kind="stable")
+    idx = idx[by_cost[np.argsort(group[idx][by_cost], kind="stable")]]
+    g = group[idx]
+    start = np.r_[0, np.nonzero(g[1:] != g[:-1])[0] + 1]
+    rank = np.arange(len(idx)) - np.repeat(start, np.diff(np.r_[start, len(idx)]))
+    keep = rank < beam
+    br = by_root[idx]
+    o = np.lexsort((np.arange(len(br)), layer.cost[idx], br))
+    keep[o[np.r_[True, br[o][1:] != br[o][:-1]]]] = True
+    return np.sort(idx[keep])
+
+
+@pytest.mark.parametrize("beam", [1, 4, 48])
+def test_grouped_prune_keeps_what_the_reference_keeps(beam: int) -> None:
+    from stride.runtime.locomotion.restart import _prune_groups
+
+    rng = np.random.default_rng(10 + beam)
+    for n in (1, 3, 50, 600):
+        layer = _layer(rng, n)
+        dup = rng.integers(0, n, n // 3)
+        v, y1, y2 = layer.v.copy(), layer.y1.copy(), layer.y2.copy()
+        v[dup], y1[dup], y2[dup] = v[0], y1[0], y2[0]
+        lay = horizon.Layer(v, y1, y2, np.round(layer.cost, 1), rng.integers(0, 6, n),
+                            np.arange(n, dtype=np.int64))
+        group = rng.integers(0, 5, n).astype(np.int64)
+        got, g = _prune_groups(lay, group, beam)
+        want = reference_prune_groups(lay, group, beam)
+        assert got.parent is not None and got.parent.tolist() == want.tolist()
+        assert g.tolist() == group[want].tolist()

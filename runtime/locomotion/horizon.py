@@ -165,7 +165,7 @@ def expand(p: KeyframeParams, layer: Layer, d: float, dtheta: float, first: bool
     return Layer(vs[cols], y1, y2, layer.cost[rows] + lam, root, rows.astype(np.int64))
 
 
-def _segments(sorted_values: np.ndarray) -> np.ndarray:
+def segments(sorted_values: np.ndarray) -> np.ndarray:
     """Where each run of equal entries of a sorted array starts (a boolean mask)."""
     new = np.empty(len(sorted_values), dtype=bool)
     new[:1] = True
@@ -180,12 +180,12 @@ def cheapest_per_key(key: np.ndarray, cost: np.ndarray) -> np.ndarray:
     if not len(key):
         return np.zeros(0, dtype=np.int64)
     order = np.argsort(key, kind="stable")
-    new = _segments(key[order])
+    new = segments(key[order])
     starts = np.flatnonzero(new)
     seg = np.cumsum(new) - 1                          # each sorted entry's key segment
     c = cost[order]
     pos = np.flatnonzero(c == np.minimum.reduceat(c, starts)[seg])
-    first = _segments(seg[pos])                       # the first (lowest index) of each key
+    first = segments(seg[pos])                       # the first (lowest index) of each key
     return np.asarray(order[pos[first]])
 
 
@@ -193,7 +193,7 @@ def first_of_each(values: np.ndarray) -> np.ndarray:
     """The position of the first occurrence of every distinct entry of ``values``, in
     ascending value order (``np.unique(values, return_index=True)[1]``)."""
     order = np.argsort(values, kind="stable")
-    return np.asarray(order[_segments(values[order])])
+    return np.asarray(order[segments(values[order])])
 
 
 def merge_cell(y: np.ndarray, size: float) -> np.ndarray:

@@ -93,12 +93,13 @@ def _prune_groups(layer: horizon.Layer, group: np.ndarray, beam: int
     idx = horizon.cheapest_per_key(key, layer.cost)                    # in key order
     by_cost = np.argsort(layer.cost[idx], kind="stable")
     idx = idx[by_cost[np.argsort(group[idx][by_cost], kind="stable")]]  # group, cost, key
-    g = group[idx]
-    start = np.r_[0, np.nonzero(g[1:] != g[:-1])[0] + 1]
-    rank = np.arange(len(idx)) - np.repeat(start, np.diff(np.r_[start, len(idx)]))
+    new = horizon.segments(group[idx])
+    rank = np.arange(len(idx)) - np.flatnonzero(new)[np.cumsum(new) - 1]  # place in its group
     keep = rank < beam
     keep[horizon.cheapest_per_key(by_root[idx], layer.cost[idx])] = True
-    chosen = np.sort(idx[keep])
+    mask = np.zeros(len(layer), dtype=bool)  # idx holds each state once: sorted by a mask
+    mask[idx[keep]] = True
+    chosen = np.flatnonzero(mask)
     return layer.take(chosen), group[chosen]
 
 
