@@ -58,6 +58,7 @@ def _clear() -> None:
     restart._MEMO.clear()
     restart._BUILT.clear()
     walker._SHIFTS.clear()
+    walker._PLANS.clear()
 
 
 def _walk(p: object, seeds: list[int]) -> list[Path_]:

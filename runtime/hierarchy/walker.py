@@ -45,9 +45,36 @@ WEIGHT_SHIFTS = restart.WEIGHT_SHIFTS
 _SHIFTS: dict[object, float | None] = {}
 """Memo of :meth:`Walker.shift_weight`'s choices (the same stand is met again and again: every
 standing keyframe while the navigation planner says stop)."""
+_PLANS: dict[object, horizon.HorizonPlan] = {}
+"""Memo of the horizon plans :meth:`Walker.decide` asks for: a plan is a function of the model,
+the keyframes, the apex and the futures it settles for, and the same walks recur path after
+path (floats keyed by value and sign: −0.0 and 0.0 are not merged)."""
 NEAR_FOOT_SHIFTS = (0.02,)
 """Weight shifts nearer the stance foot, used only when the plan they start leaves the robot
 where it can restart after the next stand (``restarts`` of :meth:`Walker.shift_weight`)."""
+
+
+def _exact(x: float) -> tuple[float, float]:
+    """A float as a memo key: its value and its sign (0.0 == −0.0, but they may compute
+    differently)."""
+    return float(x), math.copysign(1.0, x)
+
+
+def plan(p: KeyframeParams, ahead: Sequence[horizon.Keyframe], v: float, dy1: float,
+         dy2: float, settle_at: int | None = None,
+         futures: tuple[tuple[horizon.Keyframe, ...], ...] = ()) -> horizon.HorizonPlan:
+    """:func:`.horizon.plan` from the apex (v, Δy1, Δy2), settling after keyframe
+    ``settle_at`` for ``futures`` (:func:`.restart.restartable`) when given; memoised
+    (:data:`_PLANS`)."""
+    key = (p, tuple((_exact(d), _exact(t)) for d, t in ahead), _exact(v), _exact(dy1),
+           _exact(dy2), settle_at, futures)
+    got = _PLANS.get(key)
+    if got is None:
+        settle: horizon.Settle | None = None
+        if settle_at is not None:
+            settle = (settle_at, lambda y1, y2, sep: restart.restartable(p, futures, y1, y2, sep))
+        got = _PLANS[key] = horizon.plan(p, ahead, v, dy1, dy2, settle=settle)
+    return got
 
 
 def padded(keyframes: Sequence[horizon.Keyframe], n: int, d: float) -> list[horizon.Keyframe]:
@@ -226,16 +253,14 @@ class Walker:
         self.planned = None
         futures = self._futures(restarts)
         if futures and len(preview) + 1 < HORIZON and futures != self._unsettled:
-            settle = (len(preview), lambda y1, y2, sep: restart.restartable(p, futures, y1, y2,
-                                                                            sep))
-            self.planned = horizon.plan(p, ahead, self.v_apex, self.dy1, self.dy2,
-                                        settle=settle)
+            self.planned = plan(p, ahead, self.v_apex, self.dy1, self.dy2, len(preview),
+                                futures)
             self.settled = self.planned.complete
             # a walk that cannot settle for these futures is not asked again while they
             # stay the same (it is one step further on and had the whole horizon to do it)
             self._unsettled = () if self.settled else futures
         if self.planned is None or not self.planned.complete:
-            free = horizon.plan(p, ahead, self.v_apex, self.dy1, self.dy2)
+            free = plan(p, ahead, self.v_apex, self.dy1, self.dy2)
             if self.planned is None or free.depth > self.planned.depth:
                 self.planned = free
                 self.settled = False
