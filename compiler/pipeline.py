@@ -173,11 +173,24 @@ took 43 with the defaults, 29 with only the floor at 2^23, 15 with 2^22 cache en
 floor at 2^24, 12 with 2^23 entries."""
 
 
+LARGE_GAME_STATE_BITS = 32
+"""A game whose state takes at least this many bits (current copy) is large too, however few
+its conjuncts: the chapter 3 action game (39 bits, 36 conjuncts) solved in 7.2–8.0 s with the
+defaults and 3.6–3.8 s with the large settings (side by side, its ``first_turn odd`` variant,
+alternating runs); the navigation games of the examples take 20–27 bits."""
+
+
+def state_bits(game: Game) -> int:
+    """Bits of one copy of the game's state: each variable's ⌈log2 |domain|⌉ (at least 1)."""
+    return sum(max(1, (v.domain.size() - 1).bit_length()) for v in game.variables)
+
+
 def large_game(game: Game) -> bool:
     """The games sized as large: those with :data:`EARLY_SIFT_CONJUNCTS` safety conjuncts or
     more (generated case-by-case tables and the belief games' per-cell rules; hand-written
-    games have tens)."""
-    return len(game.env_safety) + len(game.sys_safety) >= EARLY_SIFT_CONJUNCTS
+    games have tens), or whose state takes :data:`LARGE_GAME_STATE_BITS` bits or more."""
+    return (len(game.env_safety) + len(game.sys_safety) >= EARLY_SIFT_CONJUNCTS
+            or state_bits(game) >= LARGE_GAME_STATE_BITS)
 
 
 def game_manager(game: Game, backend: str, reordering: bool | None) -> Manager:
