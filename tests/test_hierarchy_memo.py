@@ -41,3 +41,13 @@ def test_settled_plan_is_keyed_by_its_futures() -> None:
 def test_signed_zero_is_its_own_key() -> None:
     assert walker._exact(0.0) != walker._exact(-0.0)
     assert walker._exact(0.25) == walker._exact(0.25)
+
+
+def test_memo_stays_bounded(monkeypatch: object) -> None:
+    walker._PLANS.clear()
+    monkeypatch.setattr(walker, "PLAN_MEMO_LIMIT", 2)  # type: ignore[attr-defined]
+    start = (P.v_apex_min, -0.2, -0.08)
+    for dv in (0.0, 0.01, 0.02):
+        got = walker.plan(P, AHEAD, start[0] + dv, start[1], start[2])
+        assert got == horizon.plan(P, AHEAD, start[0] + dv, start[1], start[2])
+        assert len(walker._PLANS) <= 2

@@ -48,7 +48,9 @@ standing keyframe while the navigation planner says stop)."""
 _PLANS: dict[object, horizon.HorizonPlan] = {}
 """Memo of the horizon plans :meth:`Walker.decide` asks for: a plan is a function of the model,
 the keyframes, the apex and the futures it settles for, and the same walks recur path after
-path (floats keyed by value and sign: −0.0 and 0.0 are not merged)."""
+path (floats keyed by value and sign: −0.0 and 0.0 are not merged).  Emptied when it reaches
+``PLAN_MEMO_LIMIT`` entries (about 150 a path), so a long campaign's memory stays bounded."""
+PLAN_MEMO_LIMIT = 20_000
 NEAR_FOOT_SHIFTS = (0.02,)
 """Weight shifts nearer the stance foot, used only when the plan they start leaves the robot
 where it can restart after the next stand (``restarts`` of :meth:`Walker.shift_weight`)."""
@@ -73,6 +75,8 @@ def plan(p: KeyframeParams, ahead: Sequence[horizon.Keyframe], v: float, dy1: fl
         settle: horizon.Settle | None = None
         if settle_at is not None:
             settle = (settle_at, lambda y1, y2, sep: restart.restartable(p, futures, y1, y2, sep))
+        if len(_PLANS) >= PLAN_MEMO_LIMIT:
+            _PLANS.clear()
         got = _PLANS[key] = horizon.plan(p, ahead, v, dy1, dy2, settle=settle)
     return got
 
