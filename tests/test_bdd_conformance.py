@@ -511,7 +511,8 @@ def test_assignments_are_repeated_picks_on_every_back_end(
     e: Expr, order: list[int], data: st.DataObject
 ) -> None:
     """``assignments`` lists what repeated least picks find, each excluded in turn: in level
-    order (one walk of the nodes) and in any other order (cofactors), on every back end."""
+    order (one walk of the nodes) and in any other order (the walk in level order, re-sorted),
+    on every back end."""
     t = truth(e)
     cover = sorted(support_of(t) | data.draw(var_subsets))
     for over in ([v for v in order if v in cover], cover):

@@ -151,28 +151,28 @@ def all_paths(
     return out
 
 
-def all_by_cofactors(
+def all_paths_any_order(
     f: Function,
     over: Sequence[int],
-    cofactor: Callable[[Function, int, bool], Function],
+    levels: Sequence[int],
+    top_var: Callable[[Function], int | None],
+    cofactors: Callable[[Function], tuple[Function, Function]],
     false: Function,
     true: Function,
 ) -> list[tuple[bool, ...]] | None:
-    """:func:`all_paths` in any order, by successive cofactors."""
-    out: list[tuple[bool, ...]] = []
-
-    def go(g: Function, k: int, prefix: tuple[bool, ...]) -> bool:
-        if g == false:
-            return True
-        if k == len(over):
-            if g != true:
-                return False
-            out.append(prefix)
-            return True
-        return (go(cofactor(g, over[k], False), k + 1, (*prefix, False))
-                and go(cofactor(g, over[k], True), k + 1, (*prefix, True)))
-
-    return out if go(f, 0, ()) else None
+    """:func:`all_paths` for ``over`` in any order (``levels``: each variable's level): the walk
+    runs over the variables sorted by level, each assignment is read back in the order of
+    ``over`` and the list sorted, which is least first there (tuples of bools compare
+    ``False`` before ``True``, the first element most significant).  The same list as
+    successive cofactors in the order of ``over`` would give, without a BDD operation."""
+    by_level = sorted(range(len(over)), key=lambda k: levels[k])
+    walked = all_paths(f, [over[k] for k in by_level], top_var, cofactors, false, true)
+    if walked is None:
+        return None
+    where = [0] * len(over)
+    for pos, k in enumerate(by_level):
+        where[k] = pos
+    return sorted(tuple(path[pos] for pos in where) for path in walked)
 
 
 def least_by_cofactors(

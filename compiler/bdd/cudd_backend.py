@@ -25,8 +25,8 @@ from typing import Any
 
 import dd.cudd
 from stride.compiler.bdd.common import (
-    all_by_cofactors,
     all_paths,
+    all_paths_any_order,
     check_index,
     check_indices,
     check_over,
@@ -382,7 +382,8 @@ class CuddManager:
         if all(a < b for a, b in zip(levels, levels[1:], strict=False)):
             out = all_paths(f.node, over, self._top_var, _low_high, bdd.false, bdd.true)
         else:
-            out = all_by_cofactors(f, over, self._cofactor, self._false, self._true)
+            out = all_paths_any_order(f.node, over, levels, self._top_var, _low_high, bdd.false,
+                                      bdd.true)
         if out is None:
             raise uncovered_error(self.support(f), over)
         return out

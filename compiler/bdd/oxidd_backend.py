@@ -33,8 +33,8 @@ import oxidd.bcdd
 import oxidd.bdd
 from oxidd.util import BooleanOperator
 from stride.compiler.bdd.common import (
-    all_by_cofactors,
     all_paths,
+    all_paths_any_order,
     check_index,
     check_indices,
     check_over,
@@ -267,7 +267,8 @@ class OxiddManager:
         if all(a < b for a, b in zip(levels, levels[1:], strict=False)):
             out = all_paths(f, over, _node_var, _low_high, self._false, self._true)
         else:
-            out = all_by_cofactors(f, over, self._cofactor, self._false, self._true)
+            out = all_paths_any_order(f, over, levels, _node_var, _low_high, self._false,
+                                      self._true)
         if out is None:
             raise uncovered_error(self.support(f), over)
         return out
