@@ -6,7 +6,7 @@ keeps names and integer domains), so every section's conjunction must be the sam
 
 from __future__ import annotations
 
-from hypothesis import assume, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from strategies.games import games
 from stride.compiler.bdd import make_manager
 from stride.compiler.encode import ExprEncoder, encode
@@ -17,6 +17,10 @@ from stride.compiler.slugs import (
     to_slugsin,
     to_structuredslugs,
 )
+
+FILTERED = [HealthCheck.too_slow, HealthCheck.filter_too_much]
+"""Most drawn games are not plain (:func:`_plain`); hypothesis then sometimes judged the
+filtering excessive in undeterministic runs and failed the test without a counterexample."""
 
 
 def _sections_equal(a: Game, b: Game) -> None:
@@ -59,7 +63,7 @@ def _plain(game: Game) -> bool:
     )
 
 
-@settings(max_examples=40)
+@settings(max_examples=40, suppress_health_check=FILTERED)
 @given(game=games(max_bits=8))
 def test_structuredslugs_round_trip_has_equal_bdds(game: Game) -> None:
     assume(_plain(game))
@@ -69,7 +73,7 @@ def test_structuredslugs_round_trip_has_equal_bdds(game: Game) -> None:
     _sections_equal(game, again)
 
 
-@settings(max_examples=40)
+@settings(max_examples=40, suppress_health_check=FILTERED)
 @given(game=games(max_bits=8))
 def test_slugsin_round_trip_has_equal_bdds(game: Game) -> None:
     assume(_plain(game))
