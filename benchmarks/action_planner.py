@@ -14,6 +14,7 @@ plain 26 × 26 flat cell game of the same library:
 
 from __future__ import annotations
 
+import re
 import statistics
 import tempfile
 import time
@@ -75,9 +76,12 @@ def _flat_variant(text: str) -> str:
             .replace("....suuuuu", "....uuuuuu"))
 
 
-def _odd_variant(text: str) -> str:
-    """The chapter 3 mission with the keyframes option ``first_turn odd``."""
-    return text.replace("  turn_start away", "  first_turn odd\n  turn_start away", 1)
+def _any_variant(text: str) -> str:
+    """The chapter 3 mission with the keyframes option ``first_turn any`` (the action game
+    without the first-turn rule: the example's options before session 5)."""
+    out = re.sub(r"^  first_turn odd\b.*\n", "", text, count=1, flags=re.M)
+    assert out != text, "the chapter 3 example no longer says first_turn odd"
+    return out
 
 
 @dataclass
@@ -194,10 +198,10 @@ def main(quick: bool = False) -> str:
         games = [("26 × 26, flat (no terrain variables)", flat)]
         if not quick:
             games.append(("26 × 26, chapter 3 world (stairs terrain)", MISSION))
-            odd = Path(tmp) / MISSION.name
-            odd.write_text(_odd_variant(MISSION.read_text()))
-            games.append(("26 × 26, first_turn odd (the chapter 3 world with keyframes "
-                          "option first_turn odd)", odd))
+            any_turn = Path(tmp) / MISSION.name
+            any_turn.write_text(_any_variant(MISSION.read_text()))
+            games.append(("26 × 26, first_turn any (the chapter 3 world without the "
+                          "first-turn rule)", any_turn))
         rows: list[tuple[str, Synthesis]] = []
         for label, path in games:
             rows.append((label, _median_run([_compile_action(path) for _ in range(repeats)])))
@@ -217,7 +221,7 @@ def main(quick: bool = False) -> str:
             runs.append((seed, log, time.perf_counter() - t0, time.process_time() - c0))
         gaits = [] if quick else _gaits(Path(tmp), p)
     authors = _authors_spec(quick)
-    rate = statistics.median(lg.steps / w for _, lg, w, _ in runs)
+    rate = statistics.median(lg.walking_steps / w for _, lg, w, _ in runs)
     inside = sum(1 for _, lg, _, _ in runs if lg.ok)
     worst = max(r.wall for _, r in rows)
     _figure(rows, FIGURE)
@@ -227,8 +231,9 @@ def main(quick: bool = False) -> str:
                           for label, r in rows)
               + f" (target < 20 s: {'met' if worst < 20 else 'NOT met'}; SLUGS {SLUGS_CPU:.0f} s "
               "CPU on the authors' spec)",
-              f"- simulated walking: {rate:.0f} steps per wall second, median of {len(runs)} "
-              f"paths (target ≥ 100: {'met' if rate >= 100 else 'NOT met'})",
+              f"- simulated walking: {rate:.0f} walking steps (stands not counted) per wall "
+              f"second, median of {len(runs)} paths (target ≥ 100: "
+              f"{'met' if rate >= 100 else 'NOT met'})",
               f"- every walking step inside the safety criteria (Theorems 2.1.1–2.1.2, "
               f"b_safety), no collision: {inside} of {len(runs)} paths ("
               + ", ".join(f"seed {sd}: {lg.over_b_safety} beyond b_safety"
@@ -264,12 +269,14 @@ def main(quick: bool = False) -> str:
               f"Both planners compiled in {compile_both:.1f} s for the runs below.", "",
               "## Simulated pick-and-place runs (200 high-level actions each, no rendering)", "",
               "| seed | steps | turns | waypoint corrections | pushes | visits | collisions | "
-              "safety violations | steps over b_safety | steps/s | steps/CPU s |",
-              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+              "safety violations | steps over b_safety | walking steps | walking steps/s | "
+              "walking steps/CPU s |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for seed, lg, wall, cpu in runs:
         lines.append(f"| {seed} | {lg.steps} | {lg.turns} | {lg.corrections} | {lg.pushes} | "
                      f"{lg.visits} | {len(lg.collisions)} | {len(lg.violations)} | "
-                     f"{lg.over_b_safety} | {lg.steps / wall:.0f} | {lg.steps / cpu:.0f} |")
+                     f"{lg.over_b_safety} | {lg.walking_steps} | {lg.walking_steps / wall:.0f} "
+                     f"| {lg.walking_steps / cpu:.0f} |")
     lines += ["", "Thesis Table 3.1: 200 steps / 9 turns / 4 corrections, 260 / 17 / 12, "
               "500 / 29 / 22. The standing states the walks restart from "
               "(`runtime/locomotion/restart.py`) are decided once and kept beside the planners "
@@ -298,30 +305,29 @@ Gait = tuple[str, int, list[tuple[int, "RunLog", float]]]
 
 
 def _gaits(tmp: Path, after: Planners) -> list[Gait]:
-    """Before/after issue #8's session 4 in one process: the chapter 3 action planner
-    extracted with ``gait shortest`` walked without planning for stands, and the current
-    one (``gait middle``, stands planned for) — nodes and every path's log with its CPU
-    seconds."""
+    """Issue #8's sessions side by side in one process: the chapter 3 action planner without
+    the first-turn rule extracted with ``gait shortest`` and walked without planning for
+    stands (before session 4), the same game with ``gait middle`` and stands planned for
+    (session 4's example), and the example (``first_turn odd``) — nodes and every path's log
+    with its CPU seconds."""
     from stride.runtime.hierarchy import RunConfig, planners, run
 
-    d = tmp / "gait_shortest"
-    d.mkdir()
-    path = d / MISSION.name
-    path.write_text(MISSION.read_text().replace("  turn_start away",
-                                                "  gait shortest\n  turn_start away", 1))
-    before = planners(path, d / "controllers")
-    odd = tmp / "first_turn_odd"
-    odd.mkdir()
-    odd_path = odd / MISSION.name
-    odd_path.write_text(_odd_variant(MISSION.read_text()))
-    t0 = time.perf_counter()
-    opt_in = planners(odd_path, odd / "controllers")
-    odd_seconds = time.perf_counter() - t0
+    any_text = _any_variant(MISSION.read_text())
+    made = []
+    for name, text in (("gait_shortest", any_text.replace(
+            "  turn_start away", "  gait shortest\n  turn_start away", 1)),
+                       ("first_turn_any", any_text)):
+        d = tmp / name
+        d.mkdir()
+        (d / MISSION.name).write_text(text)
+        made.append(planners(d / MISSION.name, d / "controllers"))
     out: list[Gait] = []
-    for label, p, stands in (("before: gait shortest, stands not planned", before, False),
-                             ("after: gait middle, stands planned", after, True),
-                             (f"opt-in: first_turn odd (both planners compiled in "
-                              f"{odd_seconds:.0f} s)", opt_in, True)):
+    for label, p, stands in (("before: gait shortest, first_turn any, stands not planned",
+                              made[0], False),
+                             ("session 4: gait middle, first_turn any, stands planned",
+                              made[1], True),
+                             ("the example: gait middle, first_turn odd, stands planned",
+                              after, True)):
         logs = []
         for seed in SEEDS:
             c1 = time.process_time()
@@ -332,35 +338,34 @@ def _gaits(tmp: Path, after: Planners) -> list[Gait]:
 
 
 def _gait_lines(gaits: list[Gait]) -> list[str]:
-    lines = ["## Before / after: the gait the action planner prefers, stands planned for", "",
+    lines = ["## Before / after: gait, stands planned for, the first-turn rule", "",
              "Measured side by side in this run (200 actions per path, pushes as "
-             "`stride simulate`): the chapter 3 action planner extracted with `gait shortest` "
-             "(as before: among winning moves the shortest step) and walked with the preview "
-             "padded by straight steps only, against the current one (`gait middle`: the "
-             "library's middle step length first; the keyframe decision maker plans each "
-             "step for a stand the action planner may command after a crossing or before a "
-             "standing keyframe, `runtime/locomotion/restart.py`). Same game, same solver "
-             "and certifier; both machines certified. Third, the opt-in keyframes option "
+             "`stride simulate`): the chapter 3 action planner without the first-turn rule "
+             "(`first_turn any`) extracted with `gait shortest` (among winning moves the "
+             "shortest step) and walked with the preview padded by straight steps only; the "
+             "same game with `gait middle` (the library's middle step length first) and the "
+             "keyframe decision maker planning each step for a stand the action planner may "
+             "command after a crossing or before a standing keyframe "
+             "(`runtime/locomotion/restart.py`); and the example, whose keyframes also say "
              "`first_turn odd` (a stricter game: the first turn after a stand starts after an "
-             "odd number of straight steps), its own certified machine, walked as the current "
-             "one; it is not the example's default because its synthesis takes longer than "
-             "the 20 s target.", "",
+             "odd number of straight steps). Same solver and certifier; every machine "
+             "certified.", "",
              "| variant | action nodes | seed | turns | corrections | collisions | "
-             "violations | steps > b_safety | steps/CPU s |",
+             "violations | steps > b_safety | walking steps/CPU s |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label, nodes, logs in gaits:
         for seed, lg, cpu in logs:
             lines.append(f"| {label} | {nodes:,} | {seed} | {lg.turns} | {lg.corrections} | "
                          f"{len(lg.collisions)} | {len(lg.violations)} | {lg.over_b_safety} | "
-                         f"{lg.steps / cpu:.0f} |")
+                         f"{lg.walking_steps / cpu:.0f} |")
     lines.append("")
     for label, _, logs in gaits:
         over = [lg.over_b_safety for _, lg, _ in logs]
         coll = sum(len(lg.collisions) for _, lg, _ in logs)
-        rate = statistics.median(lg.steps / c for _, lg, c in logs)
+        rate = statistics.median(lg.walking_steps / c for _, lg, c in logs)
         lines.append(f"* {label}: {sum(over)} steps beyond b_safety over {len(over)} paths "
                      f"(median {statistics.median(over):g} per path), {coll} collisions, "
-                     f"median {rate:.0f} steps per CPU second.")
+                     f"median {rate:.0f} walking steps per CPU second.")
     return lines + [""]
 
 

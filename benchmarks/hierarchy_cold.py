@@ -7,7 +7,7 @@ before session 5 a fresh directory's first path decided them as it walked, now t
 build decides every standing state of every walk the action planner may command after a stand
 (``controllers.build_restart_table``).  Measured side by side in one process, each variant from
 its own fresh directory (memos cleared): *before* (table left to the walks) and *after* (built
-with the planners), for the example's options and for the keyframes option ``first_turn odd``.
+with the planners), for the example's options (``first_turn odd``) and for ``first_turn any``.
 Targets: every path, the first included, ≥ 100 walking steps (stands not counted) per wall
 second; every walking step within b_safety with no violation and no collision.
 """
@@ -22,7 +22,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from benchmarks.action_planner import MISSION, _odd_variant
+from benchmarks.action_planner import MISSION, _any_variant
 
 ROOT = Path(__file__).resolve().parent.parent
 REPORT = ROOT / "benchmarks" / "reports" / "hierarchy_cold.md"
@@ -182,9 +182,9 @@ def main(quick: bool = False) -> str:
     seeds = [0, 1] if quick else list(range(12))
     with tempfile.TemporaryDirectory() as tmp:
         text = MISSION.read_text()
-        variants = [_variant("example options", text, Path(tmp), seeds)]
+        variants = [_variant("example options (first_turn odd)", text, Path(tmp), seeds)]
         if not quick:
-            variants.append(_variant("first_turn odd", _odd_variant(text), Path(tmp), seeds))
+            variants.append(_variant("first_turn any", _any_variant(text), Path(tmp), seeds))
     _figure(variants)
     out = report(variants)
     REPORT.write_text(out + "\n", encoding="utf-8")
