@@ -221,7 +221,8 @@ def main(quick: bool = False) -> str:
             runs.append((seed, log, time.perf_counter() - t0, time.process_time() - c0))
         gaits = [] if quick else _gaits(Path(tmp), p)
     authors = _authors_spec(quick)
-    rate = statistics.median(lg.walking_steps / w for _, lg, w, _ in runs)
+    rates = [lg.walking_steps / w for _, lg, w, _ in runs]
+    rate, slowest = statistics.median(rates), min(rates)
     inside = sum(1 for _, lg, _, _ in runs if lg.ok)
     worst = max(r.wall for _, r in rows)
     _figure(rows, FIGURE)
@@ -231,13 +232,15 @@ def main(quick: bool = False) -> str:
                           for label, r in rows)
               + f" (target < 20 s: {'met' if worst < 20 else 'NOT met'}; SLUGS {SLUGS_CPU:.0f} s "
               "CPU on the authors' spec)",
-              f"- simulated walking: {rate:.0f} walking steps (stands not counted) per wall "
-              f"second, median of {len(runs)} paths (target ≥ 100: "
-              f"{'met' if rate >= 100 else 'NOT met'})",
+              f"- simulated walking: {slowest:.0f} walking steps (stands not counted) per wall "
+              f"second on the slowest of {len(runs)} paths, {rates[0]:.0f} on the first "
+              f"(later paths of one process reuse the walker's memoised plans: median "
+              f"{rate:.0f}) (target ≥ 100: {'met' if slowest >= 100 else 'NOT met'})",
               f"- every walking step inside the safety criteria (Theorems 2.1.1–2.1.2, "
               f"b_safety), no collision: {inside} of {len(runs)} paths ("
-              + ", ".join(f"seed {sd}: {lg.over_b_safety} beyond b_safety"
-                          for sd, lg, _, _ in runs if lg.over_b_safety) + ")", ""]
+              + (", ".join(f"seed {sd}: {lg.over_b_safety} beyond b_safety"
+                           for sd, lg, _, _ in runs if lg.over_b_safety)
+                 or "no step beyond b_safety") + ")", ""]
     lines += [f"## Action planner synthesis (median of {repeats}, one process, this machine; "
               "wall seconds per phase of the median run)", "",
               "| game | total (wall) | CPU | nodes | edges | certified | " +

@@ -14,7 +14,7 @@ state that satisfies both initial conditions.
 current value no rule reads.  Non-initial nodes are then states up to those inputs: a node's
 stored value of a transient input is the one of the first edge that reached it, and an edge's
 label may differ from its successor's input part there (only there).  Initial nodes keep their
-full valuation.  Compare a node's input part with given inputs by :meth:`Machine.input_key`.
+full valuation.  Compare a node's input part with given inputs on the other inputs only.
 """
 
 from __future__ import annotations
@@ -63,14 +63,6 @@ class Machine:
             if label == inputs:
                 return succ
         return None
-
-    def input_key(self, inputs: tuple[Value, ...]) -> tuple[Value, ...]:
-        """``inputs`` (in ``inputs`` order) with the transient inputs dropped: what a node's
-        input part and the label of an edge into it have in common."""
-        if not self.transient:
-            return inputs
-        return tuple(x for name, x in zip(self.inputs, inputs, strict=True)
-                     if name not in self.transient)
 
     def iter_edges(self) -> Iterator[tuple[int, tuple[Value, ...], int]]:
         for src, out in enumerate(self.edges):

@@ -204,9 +204,11 @@ class Extractor:
             return
         sym = self.sym
         for f in (*sym.env_trans.parts, *sym.sys_trans.parts, *sym.env_live, *sym.sys_live):
-            assert not self.mgr.support(f) & bits, (
-                f"the encoding reads a transient input of '{sym.game.name}' "
-                f"({', '.join(self.transient)})")
+            if self.mgr.support(f) & bits:
+                raise StrideError(Diagnostic.error(
+                    f"internal error: the encoding of '{sym.game.name}' reads an input the "
+                    f"lowering found transient ({', '.join(self.transient)}); please report "
+                    "it with the specification"))
 
     def _key_by(self, key: object, support: frozenset[int], second: bool) -> None:
         """Key the cofactors of function ``key``, which mentions no current bit outside
@@ -534,8 +536,9 @@ def minimise(machine: Machine) -> Machine:
     merged nodes send every input to merged successors (partition refinement).  The merged node
     keeps the least goal index; initial nodes map to their blocks.  With transient inputs,
     non-initial nodes with valuations equal up to them may merge (the merged node keeps its
-    first node's valuation); initial nodes keep their whole valuation, so an initial node
-    merges with no node of another valuation."""
+    first node's valuation); an initial node merges only with initial nodes of its whole
+    valuation (so it keeps it; at most one node more per initial node than merging it up to the
+    transient inputs too)."""
     block: dict[int, int] = {}
     ids: dict[object, int] = {}
     if machine.transient:

@@ -80,6 +80,20 @@ def test_missing_input_is_reported_with_the_input() -> None:
     assert any("allowed input without an edge" in n.message for n in err.value.diagnostics[0].notes)
 
 
+def test_a_repeated_input_among_unsorted_edges_is_rejected() -> None:
+    """A node whose edges repeat one input in place of another (not next to each other, so
+    the edge count still matches the allowed inputs) is caught by the shape check."""
+    c = compiled("mixed")
+    m = c.machine
+    n = next(k for k in range(m.num_nodes) if len(m.edges[k]) >= 3)
+    row = list(m.edges[n])
+    row[2] = row[0]  # [a, b, a, …] instead of [a, b, c, …]
+    edges = list(m.edges)
+    edges[n] = tuple(row)
+    with pytest.raises(CertificationError, match="two edges for one input"):
+        certify(c.game, replace(m, edges=tuple(edges)))
+
+
 def test_liveness_violation_gives_a_lasso() -> None:
     c = compiled("traffic")
     m = c.machine

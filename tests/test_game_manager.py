@@ -30,6 +30,20 @@ def test_large_by_conjuncts_or_state_bits() -> None:
     assert pipeline.state_bits(nav) == sum(bits.values())
 
 
+def test_large_by_state_bits_alone(tmp_path: Path) -> None:
+    """A game with few conjuncts but a 32-bit state gets the large settings."""
+    spec = tmp_path / "wide.structuredslugs"
+    spec.write_text("[INPUT]\n" + "".join(f"e{k}\n" for k in range(16)) + "[OUTPUT]\n"
+                    + "".join(f"s{k}\n" for k in range(16)) + "[SYS_TRANS]\ns0' <-> e0'\n")
+    game = pipeline.load(spec)
+    assert pipeline.state_bits(game) == 32 and len(game.section(Section.SYS_SAFETY)) == 1
+    assert pipeline.large_game(game)
+    floor = pipeline.game_manager(game, "oxidd", None)._gc_floor  # type: ignore[attr-defined]
+    assert floor == pipeline.LARGE_GAME_GC_NODES
+    spec.write_text(spec.read_text().replace("e15\n", ""))
+    assert not pipeline.large_game(pipeline.load(spec))
+
+
 def test_large_settings_change_nothing_but_speed(monkeypatch: pytest.MonkeyPatch) -> None:
     game = pipeline.load(EXAMPLES / "fig38_belief.stride")
     outs = []

@@ -256,13 +256,20 @@ def test_emitted_controller_follows_edge_inputs(backend: str, tmp_path: Path) ->
     node = m.initial[0]
     assert ctrl.init(dict(zip(m.inputs, m.values[node][:2], strict=True))) == m.outputs_of(node)
     for step in range(12):
+        prev = node
         label, node = m.edges[node][step % len(m.edges[node])]
         assert ctrl.step(dict(zip(m.inputs, label, strict=True))) == m.outputs_of(node)
         assert ctrl.node == node
         assert ctrl.info.successor(ctrl.node, 0) in (None, *(s for _, s in m.edges[node]))
-    # backtracking's twins compare on the non-transient inputs: every alternative is a
-    # successor, for the last inputs, of a node equal to the previous one up to a
-    assert all(isinstance(n, int) for n in ctrl.alternatives())
+    # backtracking's twins compare on the non-transient inputs: the alternatives are the
+    # successors, for the last inputs, of the nodes equal to the previous one up to a, whose
+    # outputs differ from the current node's (computed here from the machine itself)
+    keep = [k for k, v in enumerate(m.variables) if v.name not in m.transient]
+    twins = [q for q in range(m.num_nodes)
+             if [m.values[q][k] for k in keep] == [m.values[prev][k] for k in keep]]
+    expected = sorted({s for q in twins for lbl, s in m.edges[q]
+                       if lbl == label and m.outputs_of(s) != m.outputs_of(node)})
+    assert ctrl.alternatives() == expected
 
 
 def test_a_game_without_transient_inputs_keeps_format_1(tmp_path: Path) -> None:

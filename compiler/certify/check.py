@@ -173,11 +173,11 @@ class _Certifier:
         src: list[int] = []
         dst: list[int] = []
         for n, out in enumerate(m.edges):
-            for k, (_, succ) in enumerate(out):
+            if len({label for label, _ in out}) != len(out):
+                raise self.fail(f"has two edges for one input at node {n}")
+            for _, succ in out:
                 if not 0 <= succ < m.num_nodes:
                     raise self.fail(f"has an edge from node {n} to a missing node {succ}")
-                if k and out[k - 1][0] == out[k][0]:
-                    raise self.fail(f"has two edges for one input at node {n}")
                 src.append(n)
                 dst.append(succ)
             start.append(len(src))

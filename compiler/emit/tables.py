@@ -19,9 +19,9 @@ broke its assumptions.
 
 Transient inputs (:mod:`stride.compiler.transient`; ``Tables.transient``): a non-initial node's
 ``node_input`` holds the first input that reached it, and an edge's ``edge_input`` may differ
-from its target's ``node_input`` in the transient inputs' digits (only there:
-:meth:`Tables.input_key` zeroes them).  The step lookup is unchanged; initial nodes keep their
-whole input.
+from its target's ``node_input`` in the transient inputs' digits (only there; the runtime's
+``ControllerInfo.input_key`` zeroes them).  The step lookup is unchanged; initial nodes keep
+their whole input.
 """
 
 from __future__ import annotations
@@ -199,13 +199,6 @@ class Tables:
 
     def pack(self, side: tuple[VarCodec, ...], values: dict[str, Value]) -> int:
         return sum(c.code(values[c.name]) * c.stride for c in side)
-
-    def input_key(self, code: int) -> int:
-        """The input code ``code`` with the transient inputs' digits zero."""
-        for c in self.inputs:
-            if c.name in self.transient:
-                code -= (code // c.stride) % c.size * c.stride
-        return code
 
     def unpack(self, side: tuple[VarCodec, ...], code: int) -> dict[str, Value]:
         return {c.name: c.value((code // c.stride) % c.size) for c in side}

@@ -133,6 +133,10 @@ class ControllerInfo:
         return None
 
 
+FORMAT_VERSION = 2
+"""The newest controller JSON format this reader knows (2: transient inputs, ``edge_input``)."""
+
+
 def read_info(path: str | Path) -> ControllerInfo:
     """Read a controller's JSON file (as written by ``stride compile``)."""
     p = Path(path)
@@ -143,6 +147,13 @@ def read_info(path: str | Path) -> ControllerInfo:
             raise KeyError("format")
     except (OSError, ValueError, KeyError, TypeError) as err:
         raise ControllerError(f"{p}: not a stride controller JSON file ({err})") from None
+    version = meta.get("format_version", 1)
+    if not isinstance(version, int) or version > FORMAT_VERSION:
+        raise ControllerError(f"{p}: controller format version {version!r}; this stride reads "
+                              f"versions up to {FORMAT_VERSION} (recompile it with this stride)")
+    if meta.get("transient_inputs") and meta.get("edge_input") is None:
+        raise ControllerError(f"{p}: the controller has transient inputs but no 'edge_input' "
+                              "table (its nodes' inputs do not give the edges'; recompile it)")
     variables = tuple(
         VarInfo(v["name"], v["ident"], v["owner"], v["kind"], v["lo"], v["size"], v["stride"],
                 tuple(v["symbols"]), v["domain"])

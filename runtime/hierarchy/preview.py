@@ -28,13 +28,18 @@ R = TypeVar("R")
 _MEMO: dict[tuple[int, int], tuple[ControllerInfo, ActionSpec, dict[object, object]]] = {}
 """Per (planner table, action spec): the previews already walked.  A table's answers never
 change, and the same discrete states recur step after step and path after path, so each
-preview is walked once per process (the objects are kept, so their ids stay theirs)."""
+preview is walked once per process (the objects are kept, so their ids stay theirs).  At
+most :data:`MEMO_TABLES` tables are kept: a new one beyond them empties the memo (a campaign
+over many planners keeps bounded memory)."""
+MEMO_TABLES = 4
 
 
 def _memo(info: ControllerInfo, spec: ActionSpec, key: object, walk_: Callable[[], R]) -> R:
     """``walk_()``, or what it returned before for ``key`` on this table and spec."""
     slot = _MEMO.get((id(info), id(spec)))
     if slot is None or slot[0] is not info or slot[1] is not spec:
+        if len(_MEMO) >= MEMO_TABLES:
+            _MEMO.clear()
         slot = _MEMO[(id(info), id(spec))] = (info, spec, {})
     memo = slot[2]
     if key not in memo:

@@ -198,7 +198,8 @@ class Walker:
         sep = self.separation()
         futures = self._futures(restarts)
         key = (p, tuple(ahead), reach, s, restart.allowed(sep),
-               sum(1 for m in NEAR_FOOT_SHIFTS if m <= sep + 1e-9), futures)
+               sum(1 for m in NEAR_FOOT_SHIFTS if m <= sep + 1e-9), futures,
+               len(preview) if futures else None)  # _best_shift settles after the preview
         if key not in _SHIFTS:
             _SHIFTS[key] = self._best_shift(ahead, reach, s, sep, futures, len(preview))
         dy2 = _SHIFTS[key]

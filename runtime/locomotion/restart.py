@@ -41,7 +41,6 @@ walked from (:func:`restartable`, the ``settle`` of :func:`.horizon.plan`).
 from __future__ import annotations
 
 import dataclasses
-import fcntl
 import hashlib
 import json
 import os
@@ -51,6 +50,11 @@ from pathlib import Path
 import numpy as np
 from stride.runtime.locomotion import horizon
 from stride.runtime.locomotion.keyframes import KeyframeParams
+
+try:
+    import fcntl
+except ImportError:  # not POSIX: saves are unlocked (write a temporary file, rename)
+    fcntl = None  # type: ignore[assignment]
 
 TABLE = "restart_table.json"
 """The file :func:`save` writes in a planners' directory."""
@@ -171,8 +175,8 @@ def restarts_from(p: KeyframeParams, keyframes: tuple[horizon.Keyframe, ...], si
     0, the foot right of the CoM) at the foot-to-waypoint distances R = ``reach_grid(p)[k]``
     for k in ``ks``, the feet ``separations`` apart (default: every weight shift allowed)?
     True when a weight shift within the separation has a complete plan — the walker's
-    question at the stand.  Memoised per process and weight shift (the shifts nearest Δy2,d
-    are searched first, all pending queries at once; a query is decided by its first
+    question at the stand.  Memoised per process and weight shift (the shifts are searched in
+    ascending order, all pending queries at once; a query is decided by its first
     success)."""
     memo = _MEMO.setdefault((p, keyframes, side), {})
     kk = np.asarray(ks, dtype=np.int64)
@@ -294,7 +298,13 @@ def save(directory: str | Path) -> Path:
     path = Path(directory) / TABLE
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path.with_name(f".{TABLE}.lock"), "a", encoding="utf-8") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
+        locked = False
+        if fcntl is not None:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX)
+                locked = True
+            except OSError:  # a file system without flock: merge and rename unlocked
+                pass
         try:
             load(directory)
             text = json.dumps({"code": code_digest(), "built": sorted(_BUILT),
@@ -303,7 +313,8 @@ def save(directory: str | Path) -> Path:
             tmp.write_text(text, encoding="utf-8")
             tmp.replace(path)
         finally:
-            fcntl.flock(lock, fcntl.LOCK_UN)
+            if locked:
+                fcntl.flock(lock, fcntl.LOCK_UN)
     return path
 
 
