@@ -19,7 +19,7 @@ from pathlib import Path
 from stride.compiler.bdd import Manager, make_manager
 from stride.compiler.encode import SymbolicGame, encode
 from stride.compiler.ir import Game, InitSemantics
-from stride.compiler.order import sifted_levels
+from stride.compiler.order import bits_for, sifted_levels
 from stride.compiler.solve import Solution, solve
 from stride.dsl.diagnostics import Diagnostic, StrideError
 
@@ -181,8 +181,8 @@ alternating runs); the navigation games of the examples take 20–27 bits."""
 
 
 def state_bits(game: Game) -> int:
-    """Bits of one copy of the game's state: each variable's ⌈log2 |domain|⌉ (at least 1)."""
-    return sum(max(1, (v.domain.size() - 1).bit_length()) for v in game.variables)
+    """Bits of one copy of the game's state, as the encoding spends them (:func:`bits_for`)."""
+    return sum(bits_for(v.domain) for v in game.variables)
 
 
 def large_game(game: Game) -> bool:

@@ -133,7 +133,6 @@ def transition_safe(v_apex_c: ArrayLike, v_apex_n: ArrayLike, d: ArrayLike,
     return np.asarray(ok & positive)
 
 
-
 def screen(v_apex_c: np.ndarray, v_apex_n: np.ndarray, d: float, delta_theta: float,
            delta_y2_c: np.ndarray, omega: float, v_max: float | None
            ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
