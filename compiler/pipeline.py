@@ -10,6 +10,7 @@ verdict with timings and BDD statistics.
 from __future__ import annotations
 
 import math
+import os
 import resource
 import time
 from collections.abc import Callable
@@ -102,16 +103,23 @@ class SiftSearch:
     interrupted in-process), so that the parent can encode the static order meanwhile (the
     machine has two cores); :meth:`result` waits for it, :meth:`cancel` ends it.
 
-    The child's budget is CPU seconds (``RLIMIT_CPU``), so whether the search finishes does
-    not depend on how loaded the machine is; the parent waits at most
-    ``SIFT_WALL_FACTOR`` times as long in wall time."""
+    Budgets are the child's CPU seconds, so whether the search finishes does not depend on
+    how loaded the machine is: ``cpu_seconds`` when the static order is usable, up to
+    ``rescue_seconds`` (the child's hard ``RLIMIT_CPU``) when the static order's probe showed
+    it hopeless and the sifted order is all there is (:meth:`result`).  The parent reads the
+    child's CPU time from ``/proc`` and also waits at most ``SIFT_WALL_FACTOR`` times the
+    budget in wall time."""
 
-    def __init__(self, game: Game, cpu_seconds: float) -> None:
+    def __init__(self, game: Game, cpu_seconds: float,
+                 rescue_seconds: float | None = None) -> None:
         import multiprocessing as mp
 
         ctx = mp.get_context("fork")
         self._receiver, sender = ctx.Pipe(duplex=False)
-        limit = max(1, math.ceil(cpu_seconds))
+        self.cpu_seconds = cpu_seconds
+        self.rescue_seconds = max(cpu_seconds, SIFT_RESCUE_SECONDS if rescue_seconds is None
+                                  else rescue_seconds)
+        limit = max(1, math.ceil(self.rescue_seconds))
 
         def child() -> None:
             resource.setrlimit(resource.RLIMIT_CPU, (limit, limit + 1))
@@ -122,18 +130,36 @@ class SiftSearch:
 
         self._proc = ctx.Process(target=child, daemon=True)
         self.started = time.perf_counter()
-        self.cpu_seconds = cpu_seconds
         self._proc.start()
         sender.close()  # the child's death then reads as end of file here
 
-    def result(self) -> list[str] | None:
-        """The levels; ``None`` when the search ran out of time (or failed)."""
-        levels: list[str] | None = None
-        wall = self.cpu_seconds * SIFT_WALL_FACTOR
-        remaining = max(0.0, self.started + wall - time.perf_counter())
+    def child_cpu(self) -> float | None:
+        """The child's CPU seconds so far (user + system), ``None`` where ``/proc`` cannot
+        tell (the wall-clock bound then applies alone)."""
         try:
-            if self._receiver.poll(remaining):
-                levels = self._receiver.recv()
+            with open(f"/proc/{self._proc.pid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        except (OSError, ValueError, IndexError):
+            return None
+
+    def result(self, patient: bool = False) -> list[str] | None:
+        """The levels; ``None`` when the search ran out of time (or failed).  ``patient``:
+        allow it ``rescue_seconds`` of CPU instead of ``cpu_seconds``."""
+        levels: list[str] | None = None
+        budget = self.rescue_seconds if patient else self.cpu_seconds
+        deadline = self.started + budget * SIFT_WALL_FACTOR
+        try:
+            while True:
+                remaining = deadline - time.perf_counter()
+                if remaining <= 0:
+                    break
+                if self._receiver.poll(min(remaining, SIFT_POLL_SECONDS)):
+                    levels = self._receiver.recv()
+                    break
+                cpu = self.child_cpu()
+                if cpu is not None and cpu > budget:
+                    break
         except EOFError:  # killed at its CPU limit
             levels = None
         self.cancel()
@@ -149,6 +175,18 @@ class SiftSearch:
             self._proc.kill()
         self._proc.join()
         self._receiver.close()
+
+
+SIFT_RESCUE_SECONDS = 40.0
+"""``auto`` ordering: the CPU seconds the sifting search may take when the static order is
+hopeless (its probe used up :data:`STATIC_PROBE_SECONDS`): there the sifted order is the only
+usable one, and giving up at :data:`SIFT_SECONDS` kept a static order whose solve ran for more
+than ten minutes (the two-obstacle joint belief game, whose search takes 6–8 CPU s, on a busy
+machine)."""
+
+
+SIFT_POLL_SECONDS = 0.05
+"""How often the parent checks the sifting child's CPU time while it waits."""
 
 
 SIFT_WALL_FACTOR = 4.0
@@ -253,10 +291,17 @@ def encode_ordered(
     except BaseException:
         search.cancel()
         raise
-    found = search.result()
+    hopeless = static_s == float("inf") and not stopped
+    if hopeless and progress and not search.done():
+        progress(f"the static order used up its probe's {STATIC_PROBE_SECONDS:.0f} CPU s; "
+                 f"waiting for the sifting (at most {search.rescue_seconds:.0f} CPU s)")
+    found = search.result(patient=hopeless)
     if found is None:
         if progress:
-            progress("sifting did not finish in time; keeping the static order")
+            hint = (" (its first fixpoint steps were slow: expect a long solve, or try "
+                    "--bdd cudd --order interleave, which reorders dynamically)")
+            progress("sifting did not finish in time; keeping the static order"
+                     + (hint if hopeless else ""))
         return sym
     fresh = game_manager(game, mgr.name, reordering)
     sifted = encode(game, fresh, levels=found, progress=progress)

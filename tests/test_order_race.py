@@ -89,3 +89,42 @@ def test_stopped_static_probe(monkeypatch: pytest.MonkeyPatch) -> None:
     calls = _scripted(monkeypatch, static, sifted, INF, 5.0)
     assert _decide(static, sifted, 4.0, True, None) is sifted
     assert calls == [("sifted", 4.0 / SIFT_MARGIN), ("static", STATIC_PROBE_SECONDS)]
+
+
+def _busy_levels(seconds: float) -> list[str]:
+    """Stands in for the sifting search: ``seconds`` of CPU, then an order."""
+    import time
+
+    t0 = time.process_time()
+    while time.process_time() - t0 < seconds:
+        pass
+    return ["x"]
+
+
+def test_sifting_child_gets_its_rescue_budget_only_when_the_static_order_is_hopeless(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """A search that needs more than ``cpu_seconds`` is given up at that budget (CPU seconds
+    of the child, whatever the wall clock), unless the caller is ``patient``: then it may run
+    up to ``rescue_seconds``, and its order is used."""
+    game = pipeline.load(EXAMPLE)
+    monkeypatch.setattr(pipeline, "sifted_levels", lambda g: _busy_levels(1.5))
+    impatient = pipeline.SiftSearch(game, 0.3, rescue_seconds=20.0)
+    assert impatient.result() is None
+    patient = pipeline.SiftSearch(game, 0.3, rescue_seconds=20.0)
+    assert patient.result(patient=True) == ["x"]
+    # the rescue budget is the child's hard limit: past it, even a patient wait gives up
+    killed = pipeline.SiftSearch(game, 0.3, rescue_seconds=1.0)
+    assert killed.result(patient=True) is None
+
+
+def test_child_cpu_reads_the_running_child(monkeypatch: pytest.MonkeyPatch) -> None:
+    game = pipeline.load(EXAMPLE)
+    monkeypatch.setattr(pipeline, "sifted_levels", lambda g: _busy_levels(0.8))
+    search = pipeline.SiftSearch(game, 5.0)
+    import time
+
+    time.sleep(0.5)
+    cpu = search.child_cpu()
+    search.cancel()
+    if Path("/proc/self/stat").exists():
+        assert cpu is not None and 0.0 < cpu <= 0.8
