@@ -5,10 +5,11 @@ interpreter of the IR's semantics on random formulas and random valuations."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from stride.compiler import ir
-from stride.compiler.certify.evaluate import SymbolTable, evaluate
+from stride.compiler.certify.evaluate import Grouping, SymbolTable, evaluate
 
 VARS = (ir.Variable("p", ir.BoolDomain(), "env"), ir.Variable("q", ir.BoolDomain(), "sys"),
         ir.Variable("n", ir.IntDomain(0, 3), "env"), ir.Variable("m", ir.IntDomain(0, 3), "sys"))
@@ -82,3 +83,34 @@ def test_masked_evaluation_agrees_with_interpreter(f: ir.Expr, seed: int, rows: 
         want = interpret(f, {k: int(v[r]) for k, v in cur.items()},
                          {k: int(v[r]) for k, v in nxt.items()})
         assert bool(got[r]) == bool(want), (r, f)
+
+
+@settings(max_examples=300, deadline=None)
+@given(formulas(), st.integers(0, 2**31 - 1), st.lists(st.integers(0, 5), min_size=1, max_size=12))
+def test_grouped_evaluation_agrees_with_interpreter(f: ir.Expr, seed: int,
+                                                    sizes: list[int]) -> None:
+    """Rows grouped by their current values (a machine's edges by source node, some nodes
+    without edges): the per-group evaluation of the subformulas that read no next value gives
+    every row the interpreter's answer."""
+    rng = np.random.default_rng(seed)
+    hi = {"p": 1, "q": 1, "n": 3, "m": 3}
+    groups = len(sizes)
+    rows = sum(sizes)
+    node_cur = {k: rng.integers(0, h + 1, groups).astype(np.int64) for k, h in hi.items()}
+    start = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    of_row = np.repeat(np.arange(groups), sizes)
+    cur = {k: v[of_row] for k, v in node_cur.items()}
+    nxt = {k: rng.integers(0, h + 1, rows).astype(np.int64) for k, h in hi.items()}
+    got = evaluate(f, SymbolTable(VARS, [f]), cur, nxt, rows, Grouping(node_cur, start))
+    assert got.shape == (rows,)
+    for r in range(rows):
+        want = interpret(f, {k: int(v[r]) for k, v in cur.items()},
+                         {k: int(v[r]) for k, v in nxt.items()})
+        assert bool(got[r]) == bool(want), (r, f)
+
+
+def test_grouping_must_cover_the_rows() -> None:
+    cols = {k: np.zeros(2, dtype=np.int64) for k in ("p", "q", "n", "m")}
+    with pytest.raises(ValueError, match="grouping of 3 rows for 2 rows"):
+        evaluate(ir.Var("p"), SymbolTable(VARS), cols, cols, 2,
+                 Grouping(cols, np.asarray([0, 1, 3], dtype=np.int64)))

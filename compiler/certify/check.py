@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 from stride.compiler.certify import graph
-from stride.compiler.certify.evaluate import EvaluationError, SymbolTable, evaluate
+from stride.compiler.certify.evaluate import EvaluationError, Grouping, SymbolTable, evaluate
 from stride.compiler.certify.symbolic import Encoding
 from stride.compiler.ir import (
     Add,
@@ -220,18 +220,25 @@ class _Certifier:
                            "the liveness sections reads its current value), so a node's value "
                            "of it must be the input of every edge into the node"])
         self.edge_cur = {k: c[self.src] for k, c in self.cols.items()}
+        self.by_source = Grouping(self.cols, np.asarray(start, dtype=np.int64))
+        """The edges grouped by their source node (whose values are their current ones)."""
         self.edge_nxt = {k: label_of.get(k, c[self.dst]) for k, c in self.cols.items()}
         seen, self.parent = graph.reachable(start, dst, list(dict.fromkeys(m.initial)))
         self.seen = np.asarray(seen, dtype=np.bool_)
         self.reach_nodes = [n for n in range(m.num_nodes) if seen[n]]
 
     def holds(self, c: Conjunct, cur: dict[str, npt.NDArray[np.int64]],
-              nxt: dict[str, npt.NDArray[np.int64]], length: int) -> npt.NDArray[np.bool_]:
+              nxt: dict[str, npt.NDArray[np.int64]], length: int,
+              grouping: Grouping | None = None) -> npt.NDArray[np.bool_]:
         try:
-            return evaluate(c.formula, self.table, cur, nxt, length).astype(np.bool_)
+            return evaluate(c.formula, self.table, cur, nxt, length, grouping).astype(np.bool_)
         except EvaluationError as err:
             raise CertificationError(Diagnostic.error(
                 f"cannot certify '{self.game.name}': {err}", c.span)) from None
+
+    def on_edges(self, c: Conjunct) -> npt.NDArray[np.bool_]:
+        """Whether ``c`` holds on each edge."""
+        return self.holds(c, self.edge_cur, self.edge_nxt, len(self.src), self.by_source)
 
     # -- checks ------------------------------------------------------------------------------
 
@@ -268,7 +275,7 @@ class _Certifier:
     def safety(self) -> None:
         for section in (Section.ENV_SAFETY, Section.SYS_SAFETY):
             for k, c in enumerate(self.game.section(section)):
-                ok = self.holds(c, self.edge_cur, self.edge_nxt, len(self.src))
+                ok = self.on_edges(c)
                 if not ok.all():
                     e = int(np.flatnonzero(~ok)[0])
                     s, d = int(self.src[e]), int(self.dst[e])
@@ -340,10 +347,10 @@ class _Certifier:
         if not self.game.sys_liveness:
             return
         reach_edge = self.seen[self.src]
-        js = [self.holds(c, self.edge_cur, self.edge_nxt, len(self.src)) & reach_edge
+        js = [self.on_edges(c) & reach_edge
               for c in self.game.env_liveness]
         for j, gc in enumerate(self.game.sys_liveness):
-            g = self.holds(gc, self.edge_cur, self.edge_nxt, len(self.src))
+            g = self.on_edges(gc)
             keep = reach_edge & ~g
             comp = np.asarray(graph.strongly_connected(self.start, self.target, keep.tolist(),
                                                        self.reach_nodes), dtype=np.int64)

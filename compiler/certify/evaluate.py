@@ -120,16 +120,49 @@ def _i(x: Array | np.generic) -> Array:
     return np.asarray(x).astype(np.int64, copy=False)
 
 
+class Grouping:
+    """Rows that come in groups sharing their current values: the rows of group ``g`` are
+    ``start[g] .. start[g+1]`` (so rows are sorted by group) and ``cur`` holds each variable's
+    current value per group — a machine's edges grouped by their source node.  A subformula
+    that reads no next value is then evaluated once per group instead of once per row."""
+
+    def __init__(self, cur: Columns, start: npt.NDArray[np.int64]) -> None:
+        self.cur = cur
+        self.start = np.asarray(start, dtype=np.int64)
+        self.size = len(self.start) - 1
+        self._of_row: npt.NDArray[np.intp] | None = None
+
+    def of_row(self) -> npt.NDArray[np.intp]:
+        """The group of every row."""
+        if self._of_row is None:
+            self._of_row = np.repeat(np.arange(self.size, dtype=np.intp), np.diff(self.start))
+        return self._of_row
+
+    def rows_of(self, groups: npt.NDArray[np.intp]) -> npt.NDArray[np.intp]:
+        """The rows of ``groups`` (ascending group numbers), ascending."""
+        lo = self.start[groups]
+        counts = self.start[groups + 1] - lo
+        ends = np.cumsum(counts)
+        total = int(ends[-1]) if len(ends) else 0
+        return (np.arange(total, dtype=np.intp)
+                - np.repeat(ends - counts - lo, counts).astype(np.intp, copy=False))
+
+
 class _Rows:
     """Some of the valuations: all of them (``index`` is ``None``) or those at ``index``, with
-    each variable's column fetched once per subset."""
+    each variable's column fetched once per subset.  All of them may come with a
+    :class:`Grouping` (``groups``: its groups as rows of their own)."""
 
     def __init__(self, cur: Columns, nxt: Columns, length: int,
-                 index: npt.NDArray[np.intp] | None = None) -> None:
+                 index: npt.NDArray[np.intp] | None = None,
+                 grouping: Grouping | None = None) -> None:
         self.cur, self.nxt, self.index = cur, nxt, index
         self.length = length if index is None else len(index)
         self.columns: dict[tuple[str, bool], Array] = {}
         self.memo: dict[int, Array] = {}
+        self.grouping = grouping
+        self.groups = (None if grouping is None else
+                       _Rows(grouping.cur, {}, grouping.size))
 
     def column(self, name: str, primed: bool) -> Array:
         key = (name, primed)
@@ -148,22 +181,82 @@ class _Rows:
         return _Rows(self.cur, self.nxt, 0, index)
 
 
-def evaluate(e: Expr, table: SymbolTable, cur: Columns, nxt: Columns, length: int) -> Array:
+def current_only(e: Expr, memo: dict[int, bool]) -> bool:
+    """``e`` reads no next value (``memo`` remembers every visited subexpression's answer)."""
+    found = memo.get(id(e))
+    if found is not None:
+        return found
+    match e:
+        case Var(_, primed):
+            found = not primed
+        case Const():
+            found = True
+        case Not(a):
+            found = current_only(a, memo)
+        case And(args) | Or(args):
+            found = all([current_only(a, memo) for a in args])
+        case Implies(a, b) | Iff(a, b) | Xor(a, b) | Compare(_, a, b) | Add(a, b) | Sub(a, b):
+            found = current_only(a, memo) & current_only(b, memo)
+        case Ite(c, a, b):
+            found = current_only(c, memo) & current_only(a, memo) & current_only(b, memo)
+        case _:
+            found = False  # the evaluator reports what it cannot evaluate
+    memo[id(e)] = found
+    return found
+
+
+def evaluate(e: Expr, table: SymbolTable, cur: Columns, nxt: Columns, length: int,
+             grouping: Grouping | None = None) -> Array:
     """``e`` over ``length`` valuations; booleans come back as bool arrays.
 
     Constants stay scalars and broadcast.  ``∧``, ``∨``, ``→`` and if-then-else evaluate
     their later operands only on the rows the earlier ones leave undecided (case-by-case
     specifications are mostly guards that hold on few rows), so a guarded formula costs the
-    guard on every row and its body on the rows where the guard holds."""
+    guard on every row and its body on the rows where the guard holds.
+
+    With a ``grouping`` of the ``length`` rows, a subformula that reads no next value is
+    evaluated once per group, and the operands of ``∧`` and ``∨`` that read none (the guard
+    of ``→``) decide whole groups first: the other operands see only the rows of the groups
+    they leave undecided."""
+    if grouping is not None and int(grouping.start[-1]) != length:
+        raise ValueError(f"a grouping of {int(grouping.start[-1])} rows for {length} rows")
+    cur_only: dict[int, bool] = {}
 
     def go(node: Expr, rows: _Rows) -> Array:
         key = id(node)
         hit = rows.memo.get(key)
         if hit is not None:
             return hit
-        result = _eval(node, rows)
+        if (rows.groups is not None and rows.grouping is not None
+                and not isinstance(node, Const) and current_only(node, cur_only)):
+            result = go(node, rows.groups)
+            if result.shape:
+                result = result[rows.grouping.of_row()]
+        else:
+            result = _eval(node, rows)
         rows.memo[key] = result
         return result
+
+    def fold(args: Sequence[Expr], rows: _Rows, stop: bool) -> Array:
+        """``∧`` (``stop`` false) or ``∨`` (``stop`` true) of the non-empty ``args``."""
+        acc = np.broadcast_to(_b(go(args[0], rows)), (rows.length,))
+        for a in args[1:]:
+            acc = undecided(acc, rows, a, stop)
+        return acc
+
+    def by_groups(guard: Array, rows: _Rows, decided: bool, rest: Callable[[_Rows], Array]
+                  ) -> Array:
+        """Over grouped ``rows``: ``decided`` on the rows of the groups where ``guard`` (one
+        value per group) is ``decided``, ``rest`` of the other rows on those."""
+        assert rows.groups is not None and rows.grouping is not None
+        guard = np.broadcast_to(guard, (rows.groups.length,))
+        out = np.full(rows.length, decided)
+        open_groups = np.flatnonzero(guard != decided)
+        if open_groups.size:
+            open_rows = rows.grouping.rows_of(open_groups)
+            if open_rows.size:
+                out[open_rows] = _b(rest(rows.sub(open_rows)))
+        return out
 
     def undecided(acc: Array, rows: _Rows, node: Expr, stop: bool) -> Array:
         """``acc`` (a bool array over ``rows``) combined with ``node`` on the rows where it is
@@ -196,10 +289,15 @@ def evaluate(e: Expr, table: SymbolTable, cur: Columns, nxt: Columns, length: in
                 stop = isinstance(node, Or)  # the value that decides a row
                 if not args:
                     return np.asarray(not stop)
-                acc = np.broadcast_to(_b(go(args[0], rows)), (rows.length,))
-                for a in args[1:]:
-                    acc = undecided(acc, rows, a, stop)
-                return acc
+                if rows.groups is not None:
+                    first = [a for a in args if current_only(a, cur_only)]
+                    if first:
+                        later = [a for a in args if not current_only(a, cur_only)]
+                        return by_groups(fold(first, rows.groups, stop), rows, stop,
+                                         lambda sub: fold(later, sub, stop))
+                return fold(args, rows, stop)
+            case Implies(a, b) if rows.groups is not None and current_only(a, cur_only):
+                return by_groups(~_b(go(a, rows.groups)), rows, True, lambda sub: go(b, sub))
             case Implies(a, b):
                 guard = np.broadcast_to(_b(go(a, rows)), (rows.length,))
                 return undecided(~guard, rows, b, True)
@@ -241,5 +339,5 @@ def evaluate(e: Expr, table: SymbolTable, cur: Columns, nxt: Columns, length: in
                     return x64 >= y64
         raise EvaluationError(f"not an expression: {node!r}")
 
-    out = go(e, _Rows(cur, nxt, length))
+    out = go(e, _Rows(cur, nxt, length, grouping=grouping))
     return np.broadcast_to(out, (length,)) if out.shape != (length,) else out
