@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
+from stride.compiler.bdd import Function
 from stride.compiler.certify import graph
 from stride.compiler.certify.evaluate import EvaluationError, Grouping, SymbolTable, evaluate
 from stride.compiler.certify.symbolic import Encoding
@@ -288,37 +289,68 @@ class _Certifier:
         enc = Encoding(self.game.variables, env, self.table)
         mgr = enc.mgr
         rho_e = enc.formula(conj(c.formula for c in self.game.env_safety)) & enc.valid(env, True)
-        support = mgr.support(rho_e)
         nxt_bits = [b for n in env for b in enc.bits[(n, True)]]
-        cur_vars = [(p, v.name) for p, v in enumerate(self.m.variables)
-                    if support & set(enc.bits[(v.name, False)])]
-        # ρe restricted in two steps: by the system's variables (few distinct robot states,
-        # cached), then by the environment's
-        sys_vars = [(p, name) for p, name in cur_vars if self.m.variables[p].owner == "sys"]
-        env_vars = [(p, name) for p, name in cur_vars if self.m.variables[p].owner != "sys"]
-        by_sys: dict[tuple[object, ...], object] = {}
-        cache: dict[tuple[object, ...], int] = {}
-        counts: dict[object, int] = {}
-        for n in self.reach_nodes:
-            vals = self.m.values[n]
-            key = tuple(vals[p] for p, _ in cur_vars)
-            count = cache.get(key)
+        # the allowed inputs of a node depend on the current values of the variables ρe reads
+        # (a superset of its support): a node's *key*; ρe restricted to a key in two steps, by
+        # the system's variables (few distinct robot states, cached), then by the environment's
+        read: set[str] = set()
+        for c in self.game.env_safety:
+            _current_reads(c.formula, read)
+        sys_vars = [(p, v.name) for p, v in enumerate(self.m.variables)
+                    if v.name in read and v.owner == "sys"]
+        env_vars = [(p, v.name) for p, v in enumerate(self.m.variables)
+                    if v.name in read and v.owner != "sys"]
+        cur_vars = sys_vars + env_vars
+        reach = np.asarray(self.reach_nodes, dtype=np.int64)
+        if cur_vars:
+            keys, which = np.unique(np.stack([self.cols[name][reach] for _, name in cur_vars],
+                                             axis=1), axis=0, return_inverse=True)
+        else:
+            keys = np.zeros((min(len(reach), 1), 0), dtype=np.int64)
+            which = np.zeros(len(reach), dtype=np.intp)
+        which = which.reshape(-1)
+        sys_bits = mgr.varset([b for _, n in sys_vars for b in enc.bits[(n, False)]])
+        env_bits = mgr.varset([b for _, n in env_vars for b in enc.bits[(n, False)]])
+        cubes = [enc.var_term(name, False) for _, name in cur_vars]
+        """Per key variable, the cube of each of its values (by the evaluator's number)."""
+        ns = len(sys_vars)
+        # ``allowed`` below depends on next bits only (the key's bits are quantified, the other
+        # current bits are not read), so its count over every bit is 2^spare times the count
+        # over the next bits: one count without a projection per key
+        every = list(range(mgr.num_vars))
+        spare = len(every) - len(nxt_bits)
+        by_sys: dict[tuple[int, ...], Function] = {}
+        counts: dict[Function, int] = {}
+        key_count = np.empty(len(keys), dtype=np.int64)
+        prefix: list[Function] = []
+        """Cubes of the environment values of the previous key: prefix[i] fixes its first
+        i + 1 (keys come sorted, so consecutive keys share most of them)."""
+        previous: list[int] = []
+        for k, row in enumerate(keys.tolist()):
+            sys_key = tuple(row[:ns])
+            part = by_sys.get(sys_key)
+            if part is None:
+                cube = mgr.true
+                for j in range(ns):
+                    cube = cube & cubes[j][row[j]]
+                part = by_sys[sys_key] = mgr.and_exists(rho_e, cube, sys_bits)
+            same = 0
+            while same < len(previous) and previous[same] == row[ns + same]:
+                same += 1
+            del prefix[same:]
+            for j in range(ns + same, len(row)):
+                prefix.append(cubes[j][row[j]] & (prefix[-1] if prefix else mgr.true))
+            previous = row[ns:]
+            allowed = mgr.and_exists(part, prefix[-1], env_bits) if prefix else part
+            count = counts.get(allowed)
             if count is None:
-                sys_key = tuple(vals[p] for p, _ in sys_vars)
-                part = by_sys.get(sys_key)
-                if part is None:
-                    assignment: dict[int, bool] = {}
-                    for p, name in sys_vars:
-                        assignment.update(enc.assignment(name, False, enc.code_of(name, vals[p])))
-                    part = by_sys[sys_key] = mgr.restrict(rho_e, assignment)
-                assignment = {}
-                for p, name in env_vars:
-                    assignment.update(enc.assignment(name, False, enc.code_of(name, vals[p])))
-                allowed = mgr.restrict(part, assignment)
-                count = counts.get(allowed)
-                if count is None:
-                    count = counts[allowed] = mgr.sat_count(allowed, nxt_bits)
-                cache[key] = count
+                count = counts[allowed] = mgr.sat_count(allowed, every) >> spare
+            key_count[k] = count
+        have = np.asarray([len(self.m.edges[n]) for n in self.reach_nodes], dtype=np.int64)
+        wrong = np.flatnonzero(key_count[which] != have)
+        for n in reach[wrong[:1]].tolist():
+            vals = self.m.values[n]
+            count = int(key_count[which[int(wrong[0])]])
             if count != len(self.m.edges[n]):
                 assignment = {}
                 for p, name in cur_vars:

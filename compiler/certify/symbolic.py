@@ -71,6 +71,12 @@ class Encoding:
                     for b in range(width)
                 ]
         self._terms: dict[tuple[str, bool], dict[int, Function]] = {}
+        self._shapes: dict[tuple[object, ...], int] = {}
+        """A number per expression shape (structurally equal expressions share it)."""
+        self._forms: dict[int, Function] = {}
+        self._term_maps: dict[int, dict[int, Function]] = {}
+        """The BDDs built so far, by shape, kept across :meth:`formula` calls: the
+        case-by-case conjuncts of generated games repeat their guards' comparisons."""
 
     # -- codes -------------------------------------------------------------------------------
 
@@ -112,9 +118,38 @@ class Encoding:
             }
         return self._terms[key]
 
+    def shape(self, e: Expr, seen: dict[int, int]) -> int:
+        """The number of ``e``'s shape: equal for structurally equal expressions (``seen``
+        maps the objects already numbered to their numbers)."""
+        found = seen.get(id(e))
+        if found is not None:
+            return found
+        key: tuple[object, ...]
+        match e:
+            case Const(value):
+                key = ("const", type(value).__name__, value)
+            case Var(name, primed):
+                key = ("var", name, primed)
+            case Not(a):
+                key = ("not", self.shape(a, seen))
+            case And(args) | Or(args):
+                key = (type(e).__name__, *[self.shape(a, seen) for a in args])
+            case Implies(a, b) | Iff(a, b) | Xor(a, b) | Add(a, b) | Sub(a, b):
+                key = (type(e).__name__, self.shape(a, seen), self.shape(b, seen))
+            case Compare(op, a, b):
+                key = ("compare", op, self.shape(a, seen), self.shape(b, seen))
+            case Ite(c, a, b):
+                key = ("ite", self.shape(c, seen), self.shape(a, seen), self.shape(b, seen))
+            case _:
+                key = ("object", id(e))  # form and term say what is wrong with it
+        found = self._shapes.setdefault(key, len(self._shapes))
+        seen[id(e)] = found
+        return found
+
     def formula(self, e: Expr) -> Function:
-        memo: dict[int, Function] = {}
-        tmemo: dict[int, dict[int, Function]] = {}
+        seen: dict[int, int] = {}
+        memo = self._forms
+        tmemo = self._term_maps
         mgr = self.mgr
 
         def is_bool(node: Expr) -> bool:
@@ -130,8 +165,9 @@ class Encoding:
             return True
 
         def term(node: Expr) -> dict[int, Function]:
-            if id(node) in tmemo:
-                return tmemo[id(node)]
+            key = self.shape(node, seen)
+            if key in tmemo:
+                return tmemo[key]
             result: dict[int, Function]
             if is_bool(node):
                 f = form(node)
@@ -160,12 +196,13 @@ class Encoding:
                                 (~fc & tb[k]) if k in tb else mgr.false)
                     case _:
                         raise EvaluationError(f"not a term: {node!r}")
-            tmemo[id(node)] = result
+            tmemo[key] = result
             return result
 
         def form(node: Expr) -> Function:
-            if id(node) in memo:
-                return memo[id(node)]
+            key = self.shape(node, seen)
+            if key in memo:
+                return memo[key]
             f: Function
             match node:
                 case Const(value):
@@ -208,7 +245,7 @@ class Encoding:
                                 f = f | (fx & self.mgr_or(ys))
                 case _:
                     raise EvaluationError(f"not a formula: {node!r}")
-            memo[id(node)] = f
+            memo[key] = f
             return f
 
         return form(e)
