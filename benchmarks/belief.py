@@ -27,7 +27,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from stride.compiler.abstractions import lower
-from stride.compiler.emit.build import compile_result
+from stride.compiler.emit.build import compile_game
 from stride.compiler.emit.render import Provenance
 from stride.compiler.ir import Game
 from stride.compiler.pipeline import CheckResult, check
@@ -73,29 +73,29 @@ def solve_text(text: str, name: str) -> tuple[Game, CheckResult]:
 
 
 def end_to_end(text: str, name: str) -> dict[str, object]:
-    """parse → lower → solve → extract → minimise → certify → emit C and Python, with the
-    wall seconds of each phase and this process's CPU seconds (its sifting child's apart)."""
+    """parse → lower → solve → extract → minimise → certify → emit C and Python, as ``stride
+    compile`` runs it (with the rival process on large games: compiler/portfolio.py), with the
+    wall seconds of each phase and this process's CPU seconds (its children's apart)."""
     cpu0 = resource.getrusage(resource.RUSAGE_SELF)
     kids0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     game = lower(parse_mission(text, name))
     lowered = time.perf_counter() - t0
-    res = check(game, strategy=True)
     prov = Provenance(source=name, source_sha256=hashlib.sha256(text.encode()).hexdigest())
-    compiled = compile_result(res, Path(name).stem, prov)
+    compiled = compile_game(game, Path(name).stem, prov)
     seconds = time.perf_counter() - t0
     cpu1 = resource.getrusage(resource.RUSAGE_SELF)
     kids1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    bdd = res.sym.stats
+    bdd = compiled.stats
     return {"seconds": seconds, "timings": {"parse + lower": lowered, **compiled.timings},
             "cpu": (cpu1.ru_utime + cpu1.ru_stime) - (cpu0.ru_utime + cpu0.ru_stime),
             "child_cpu": (kids1.ru_utime + kids1.ru_stime) - (kids0.ru_utime + kids0.ru_stime),
-            "rss_mb": cpu1.ru_maxrss / 1024.0, "realizable": res.realizable,
+            "rss_mb": cpu1.ru_maxrss / 1024.0, "realizable": True,
+            "by_rival": compiled.by_rival,
             "nodes": compiled.machine.num_nodes, "edges": compiled.machine.num_edges,
             "certified": compiled.report.summary(), "files": sorted(compiled.files),
             "rho_e": bdd["env_trans_nodes"], "rho_s": bdd["sys_trans_nodes"],
-            "winning": res.solution.stats.winning_nodes,
-            "bdd_vars": bdd["bdd_vars"]}
+            "winning": bdd["winning"], "bdd_vars": bdd["bdd_vars"]}
 
 
 def isolated(fn: Callable[[], dict[str, object]]) -> dict[str, object]:
@@ -132,7 +132,9 @@ def phase_table(runs: dict[str, dict[str, object]]) -> list[str]:
     for ph in PHASES:
         row(f"{ph} (s)", lambda r, ph=ph: f"{r['timings'].get(ph, 0.0):.2f}")  # type: ignore[attr-defined]
     row("**end to end (s, wall)**", lambda r: f"**{float(r['seconds']):.1f}**")  # type: ignore[arg-type]
-    row("CPU s (this process + sifting child)",
+    row("machine from", lambda r: "the rival (sifted after the build)" if r.get("by_rival")
+        else "this process")
+    row("CPU s (this process + children: sifting, rival)",
         lambda r: f"{float(r['cpu']):.1f} + {float(r['child_cpu']):.1f}")  # type: ignore[arg-type]
     row("peak RSS (MB)", lambda r: f"{float(r['rss_mb']):.0f}")  # type: ignore[arg-type]
     row("BDD variables; ρe / ρs nodes", lambda r: f"{r['bdd_vars']}; {r['rho_e']} / {r['rho_s']}")

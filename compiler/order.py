@@ -243,16 +243,23 @@ SIFT_MAX_SWAPS = 200_000
 is 2,000,000; the bound keeps the search to seconds on the thesis' largest games)."""
 
 
-def sifted_levels(game: Game, *, seconds_hint: Callable[[str], None] | None = None) -> list[str]:
+def sifted_levels(game: Game, *, seconds_hint: Callable[[str], None] | None = None,
+                  during_build: bool = True) -> list[str]:
     """A variable order found by CUDD's sifting on the game's relations: encode on a CUDD
-    manager with dynamic reordering on, sift once more, read the levels (bit names, top
-    first)."""
+    manager (from the declaration order), sift once more, read the levels (bit names, top
+    first).  ``during_build``: with dynamic reordering on while the relations are built (the
+    ``auto`` order race's candidate); otherwise the relations are built in the declaration
+    order and sifted once at the end (cheaper, and on some games a much faster order, on others
+    a much slower one: see :mod:`stride.compiler.portfolio`)."""
     from stride.compiler.bdd import make_manager
     from stride.compiler.encode import encode
 
-    mgr = make_manager("cudd", reordering=True)
-    cast(Any, mgr).dd_bdd.configure(max_swaps=SIFT_MAX_SWAPS)
-    sym = encode(game, mgr, ordering="declaration")
+    mgr = make_manager("cudd", reordering=during_build)
+    dd_bdd = cast(Any, mgr).dd_bdd
+    dd_bdd.configure(max_swaps=SIFT_MAX_SWAPS)
+    sym = encode(game, mgr, ordering="declaration")  # kept alive: sifting sizes its BDDs
+    if not during_build:
+        dd_bdd.configure(reordering=True)
     cast(Any, mgr).reorder()
     levels = [mgr.var_name(i) for i in mgr.level_order()]
     if seconds_hint:

@@ -444,19 +444,21 @@ def check(
     fallback: bool = True,
     progress: Progress | None = None,
     verdict_only: bool = False,
+    stop: Callable[[], bool] | None = None,
 ) -> CheckResult:
     """Encode and solve ``game``; ``strategy`` records what extraction needs; ``reachable``
     solves inside the reachable states (same verdict; the winning region is W ∩ Reach);
     ``verdict_only`` lets the solver stop as soon as an unrealizable verdict is certain (the
     solution's ``winning`` is then only a superset of the winning region, see
-    :func:`~stride.compiler.solve.solve`).
+    :func:`~stride.compiler.solve.solve`); ``stop`` is the solver's (it raises
+    :class:`~stride.compiler.solve.SolveStopped` when ``stop()`` turns true).
 
     oxidd has no dynamic reordering, so a game whose BDDs explode under the chosen static
     order exhausts its node store; with ``fallback`` the game is then solved again on cudd with
     dynamic reordering (said through ``progress`` and recorded in the result)."""
     try:
         return _check(game, backend, init, ordering, reordering, strategy, reachable, progress,
-                      verdict_only)
+                      verdict_only, stop)
     except MemoryError as err:
         if not fallback or backend != "oxidd":
             raise
@@ -464,7 +466,7 @@ def check(
             progress(f"oxidd ran out of memory ({err}); solving again on cudd with dynamic "
                      "reordering")
     result = _check(game, "cudd", init, ordering, True, strategy, reachable, progress,
-                    verdict_only)
+                    verdict_only, stop)
     result.fallback_from = "oxidd"
     return result
 
@@ -479,6 +481,7 @@ def _check(
     reachable: bool,
     progress: Progress | None,
     verdict_only: bool = False,
+    stop: Callable[[], bool] | None = None,
 ) -> CheckResult:
     timings: dict[str, float] = {}
     if backend == "cudd" and reordering is None and ordering == "auto":
@@ -496,6 +499,6 @@ def _check(
     timings["encode"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     solution = solve(sym, init=init, progress=progress, strategy=strategy, reachable=reachable,
-                     verdict_only=verdict_only)
+                     verdict_only=verdict_only, stop=stop)
     timings["solve"] = time.perf_counter() - t0
     return CheckResult(game, sym, solution, backend, timings)

@@ -30,6 +30,10 @@ from stride.compiler.ir import InitSemantics
 Progress = Callable[[str], None]
 
 
+class SolveStopped(Exception):
+    """:func:`solve` was stopped by its ``stop`` callback before it finished."""
+
+
 @dataclass
 class StrategyEntry:
     goal: int
@@ -144,8 +148,12 @@ def solve(
     strategy: bool = True,
     reachable: bool = False,
     verdict_only: bool = False,
+    stop: Callable[[], bool] | None = None,
 ) -> Solution:
-    """Solve the GR(1) game; record strategy entries when ``strategy`` is set.
+    """Solve the GR(1) game; record strategy entries when ``strategy`` is set.  ``stop`` is
+    asked before every ring and fixpoint step; when it answers true the solver gives up by
+    raising :class:`SolveStopped` (a rival found the answer first, see
+    :mod:`stride.compiler.portfolio`).
 
     With ``verdict_only`` the solver stops as soon as the verdict is known: Z only shrinks and
     always contains W, so once the initial condition fails on Z the game is unrealizable.  The
@@ -170,8 +178,9 @@ def solve(
     goals, assumptions = sym.sys_live, sym.env_live
     z = mgr.true
     if reachable:
-        reach = reachable_states(sym)
-        assert reach is not None
+        reach = reachable_states(sym, stop=stop)
+        if reach is None:
+            raise SolveStopped
         z = reach
     entries: list[StrategyEntry] = []
     stopped_early = False
@@ -213,6 +222,8 @@ def solve(
             covered = mgr.false
             while True:
                 stats.y_iterations += 1
+                if stop is not None and stop():
+                    raise SolveStopped
                 live = reach_goal | sym.prime(y)
                 # ∃s′ distributes over ∨, so the live part of every X step's target is the
                 # same: cpre(live ∨ (¬Ji ∧ X′)) = ¬∃e′. (ρe ∧ ¬Lp ∧ ¬Stay) with
@@ -264,6 +275,8 @@ def solve(
                     x = bound
                     while True:
                         stats.x_iterations += 1
+                        if stop is not None and stop():
+                            raise SolveStopped
                         if free_of_sys_next[i]:
                             # Stay = ∃s′. (ρs ∧ ¬Ji ∧ X′) = ¬Ji ∧ ∃s′. (ρs ∧ X′)
                             succ = sym.sys_trans.exists_and(sym.prime(x))

@@ -13,6 +13,8 @@ from stride.compiler.emit import Provenance, Tables, build_tables, emit
 from stride.compiler.ir import Game, InitSemantics
 from stride.compiler.machine import Machine
 from stride.compiler.pipeline import CheckResult, check, load
+from stride.compiler.portfolio import Rival, wanted
+from stride.compiler.solve import SolveStopped
 from stride.compiler.strategy import extract, minimise
 from stride.dsl.diagnostics import Diagnostic, StrideError
 
@@ -31,24 +33,66 @@ class Compiled:
     files: dict[str, str]
     report: CertifyReport
     timings: dict[str, float] = field(default_factory=dict)
+    stats: dict[str, object] = field(default_factory=dict)
+    """BDD statistics of the solve that produced the machine (``env_trans_nodes``, …,
+    ``winning``)."""
+    by_rival: bool = False
+    """The machine came from the rival process (:mod:`stride.compiler.portfolio`)."""
 
 
 def compile_game(game: Game, name: str, provenance: Provenance, *,
                  backend: str = "oxidd", init: InitSemantics = InitSemantics.FORALL_EXISTS,
                  ordering: str = "auto", minimised: bool = True, annotate: bool = True,
-                 dot: bool | None = None, progress: Progress | None = None) -> Compiled:
-    """Solve, extract, certify and emit ``game``; :class:`StrideError` when unrealizable."""
-    res = check(game, backend=backend, init=init, ordering=ordering, strategy=True,
-                progress=progress)
-    return compile_result(res, name, provenance, minimised=minimised, annotate=annotate,
-                          dot=dot, progress=progress)
+                 dot: bool | None = None, progress: Progress | None = None,
+                 rival: bool = True) -> Compiled:
+    """Solve, extract, certify and emit ``game``; :class:`StrideError` when unrealizable.
+
+    ``rival``: on a large game, also compile it in a second process under the other sifted
+    order and keep the first machine (:mod:`stride.compiler.portfolio`; the same machine
+    either way, certified here)."""
+    opponent: Rival | None = None
+    if rival and wanted(game, backend, ordering):
+        opponent = Rival(game, init, minimised)
+        if progress:
+            progress("rival: a second process compiles the game under the order sifted after "
+                     "the build; the first machine wins")
+    try:
+        stop = opponent.ready if opponent is not None else None
+        try:
+            res = check(game, backend=backend, init=init, ordering=ordering, strategy=True,
+                        progress=progress, stop=stop)
+            return compile_result(res, name, provenance, minimised=minimised,
+                                  annotate=annotate, dot=dot, progress=progress, stop=stop)
+        except (SolveStopped, ExtractionStopped):
+            assert opponent is not None
+            won = opponent.result()
+        if progress:
+            progress(f"rival finished first: {won.machine.num_nodes} nodes (its encode "
+                     f"{won.timings['encode']:.2f} s, solve {won.timings['solve']:.2f} s, "
+                     f"extract {won.timings['extract']:.2f} s, "
+                     f"{time.perf_counter() - opponent.started:.2f} s since it started)")
+        out = finish(game, init, won.machine, name, provenance, dict(won.timings),
+                     minimised=minimised, annotate=annotate, dot=dot, progress=progress,
+                     stats=won.stats)
+        out.by_rival = True
+        return out
+    finally:
+        if opponent is not None:
+            opponent.cancel()
+
+
+class ExtractionStopped(Exception):
+    """Extraction gave up because ``stop()`` turned true (a rival's machine arrived)."""
 
 
 def compile_result(res: CheckResult, name: str, provenance: Provenance, *,
                    minimised: bool = True, annotate: bool = True, dot: bool | None = None,
-                   progress: Progress | None = None) -> Compiled:
+                   progress: Progress | None = None,
+                   stop: Callable[[], bool] | None = None) -> Compiled:
     """Extract, certify and emit the controller of an already solved game (solved with
-    ``strategy=True``); :class:`StrideError` when it is unrealizable."""
+    ``strategy=True``); :class:`StrideError` when it is unrealizable.  ``stop`` is asked at
+    extraction's progress points (every few thousand nodes): true raises
+    :class:`ExtractionStopped`."""
     game, init = res.game, res.solution.init_semantics
     timings: dict[str, float] = dict(res.timings)
     if not res.realizable:
@@ -57,10 +101,27 @@ def compile_result(res: CheckResult, name: str, provenance: Provenance, *,
             hint=f"run `stride explain {provenance.source or game.name}` to see why",
         ))
     t0 = time.perf_counter()
-    machine, _ = extract(res.solution, progress)
+    watched = progress
+    if stop is not None:
+        def watched(message: str) -> None:
+            if stop():
+                raise ExtractionStopped
+            if progress:
+                progress(message)
+    machine, _ = extract(res.solution, watched)
     if minimised:
         machine = minimise(machine)
     timings["extract"] = time.perf_counter() - t0
+    stats: dict[str, object] = {**res.sym.stats, "winning": res.solution.stats.winning_nodes}
+    return finish(game, init, machine, name, provenance, timings, minimised=minimised,
+                  annotate=annotate, dot=dot, progress=progress, stats=stats)
+
+
+def finish(game: Game, init: InitSemantics, machine: Machine, name: str,
+           provenance: Provenance, timings: dict[str, float], *, minimised: bool = True,
+           annotate: bool = True, dot: bool | None = None, progress: Progress | None = None,
+           stats: dict[str, object] | None = None) -> Compiled:
+    """Certify ``machine`` against ``game`` and emit it."""
     if progress:
         progress(f"machine: {machine.num_nodes} nodes, {machine.num_edges} edges"
                  + (" (minimised)" if minimised else ""))
@@ -77,7 +138,7 @@ def compile_result(res: CheckResult, name: str, provenance: Provenance, *,
     if progress:
         progress(f"emitted {len(files)} files in {timings['emit']:.3f} s, "
                  f"{tables.bytes_per_edge():.2f} table bytes per edge")
-    return Compiled(game, machine, tables, files, report, timings)
+    return Compiled(game, machine, tables, files, report, timings, dict(stats or {}))
 
 
 def compile_file(path: str | Path, name: str | None = None, *, source_name: str | None = None,

@@ -30,6 +30,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
                    help="write DOT (auto: machines up to 200 nodes)")
     p.add_argument("--no-annotate", action="store_true",
                    help="leave the source path out of the files (stable golden files)")
+    p.add_argument("--no-rival", action="store_true",
+                   help="on a large game, do not also compile it in a second process under "
+                        "the other sifted order (the first machine wins; the same machine "
+                        "either way)")
     add_solver_options(p)
     p.set_defaults(func=run)
 
@@ -45,6 +49,7 @@ def run(args: argparse.Namespace) -> int:
             ordering=args.order, minimised=not args.no_minimise,
             annotate=not args.no_annotate,
             dot={"auto": None, "yes": True, "no": False}[args.dot], progress=progress,
+            rival=not args.no_rival,
         )
     except Unrealizable as err:
         print(render_all(err.diagnostics, colour=use_colour(sys.stderr)), file=sys.stderr)
@@ -54,7 +59,9 @@ def run(args: argparse.Namespace) -> int:
     print(f"{args.file}: controller {t.name}: {t.num_nodes} nodes, {t.num_edges} edges, "
           f"{t.bytes_per_edge():.2f} table bytes per edge")
     print(f"  certified  {out.report.reachable} reachable nodes in {out.report.seconds:.3f} s")
-    print("  time       " + ", ".join(f"{k} {v:.3f} s" for k, v in out.timings.items()))
+    print("  time       " + ", ".join(f"{k} {v:.3f} s" for k, v in out.timings.items())
+          + (" (solved by the rival process: the order sifted after the build)"
+             if out.by_rival else ""))
     for path in paths:
         print(f"  wrote      {path}")
     return 0
