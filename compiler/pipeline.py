@@ -21,7 +21,7 @@ from stride.compiler.bdd import Manager, make_manager
 from stride.compiler.encode import SymbolicGame, encode
 from stride.compiler.ir import Game, InitSemantics
 from stride.compiler.order import bits_for, sifted_levels
-from stride.compiler.solve import Solution, solve
+from stride.compiler.solve import Solution, SolveStopped, solve
 from stride.dsl.diagnostics import Diagnostic, StrideError
 
 Progress = Callable[[str], None]
@@ -143,9 +143,11 @@ class SiftSearch:
         except (OSError, ValueError, IndexError):
             return None
 
-    def result(self, patient: bool = False) -> list[str] | None:
-        """The levels; ``None`` when the search ran out of time (or failed).  ``patient``:
-        allow it ``rescue_seconds`` of CPU instead of ``cpu_seconds``."""
+    def result(self, patient: bool = False,
+               stop: Callable[[], bool] | None = None) -> list[str] | None:
+        """The levels; ``None`` when the search ran out of time (or failed), or when
+        ``stop()`` turned true while waiting.  ``patient``: allow it ``rescue_seconds`` of
+        CPU instead of ``cpu_seconds``."""
         levels: list[str] | None = None
         budget = self.rescue_seconds if patient else self.cpu_seconds
         deadline = self.started + budget * SIFT_WALL_FACTOR
@@ -158,7 +160,7 @@ class SiftSearch:
                     levels = self._receiver.recv()
                     break
                 cpu = self.child_cpu()
-                if cpu is not None and cpu > budget:
+                if (cpu is not None and cpu > budget) or (stop is not None and stop()):
                     break
         except EOFError:  # killed at its CPU limit
             levels = None
@@ -250,11 +252,13 @@ def encode_ordered(
     reordering: bool | None = None,
     progress: Progress | None = None,
     early: SiftSearch | None = None,
+    stop: Callable[[], bool] | None = None,
 ) -> SymbolicGame:
     """Encode under an ordering heuristic: a static one, ``sift`` (CUDD's sifting finds the
     order) or ``auto`` (static interleaved; when its relations are not tiny, also the sifted
     order, keeping whichever runs the solver's first steps faster).  ``early``: a sifting
-    search the caller started already (see :func:`early_sift_search`)."""
+    search the caller started already (see :func:`early_sift_search`).  ``stop``: as the
+    solver's, asked while the race waits (:class:`~stride.compiler.solve.SolveStopped`)."""
     if ordering == "sift":
         levels = sifted_levels(game, seconds_hint=progress)
         return encode(game, mgr, levels=levels, progress=progress)
@@ -284,18 +288,24 @@ def encode_ordered(
     # and stops early when the child is done first (see _decide).
     try:
         # bounded (the two-obstacle belief game's static probe: ~50 CPU s unbounded)
-        static_s, stopped = probe_seconds(sym, budget=STATIC_PROBE_SECONDS,
-                                          stop=search.done), False
+        static_s, stopped = probe_seconds(
+            sym, budget=STATIC_PROBE_SECONDS,
+            stop=search.done if stop is None else lambda: search.done() or stop()), False
     except ProbeStopped as early_stop:
         static_s, stopped = early_stop.seconds, True
     except BaseException:
         search.cancel()
         raise
+    if stop is not None and stop():
+        search.cancel()
+        raise SolveStopped
     hopeless = static_s == float("inf") and not stopped
     if hopeless and progress and not search.done():
         progress(f"the static order used up its probe's {STATIC_PROBE_SECONDS:.0f} CPU s; "
                  f"waiting for the sifting (at most {search.rescue_seconds:.0f} CPU s)")
-    found = search.result(patient=hopeless)
+    found = search.result(patient=hopeless, stop=stop)
+    if stop is not None and stop():
+        raise SolveStopped
     if found is None:
         if progress:
             hint = (" (its first fixpoint steps were slow: expect a long solve, or try "
@@ -495,7 +505,7 @@ def _check(
             early.cancel()
         raise
     sym = encode_ordered(game, mgr, ordering, reordering=reordering, progress=progress,
-                         early=early)
+                         early=early, stop=stop)
     timings["encode"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     solution = solve(sym, init=init, progress=progress, strategy=strategy, reachable=reachable,
