@@ -8,6 +8,7 @@ byte-identical for the same input.
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cache
 from typing import Any
@@ -42,6 +43,18 @@ def _dot_string(text: object) -> str:
     return f'"{s}"'
 
 
+TABLE_ROW = 16
+"""Numbers per line of a printed table."""
+
+
+def table_rows(values: Sequence[int]) -> str:
+    """A table's numbers, :data:`TABLE_ROW` a line, each line indented and ending in a comma
+    and a newline (nothing for an empty table)."""
+    text = list(map(str, values))
+    return "".join(f"    {', '.join(text[k:k + TABLE_ROW])},\n"
+                   for k in range(0, len(text), TABLE_ROW))
+
+
 @cache
 def environment() -> jinja2.Environment:
     env = jinja2.Environment(
@@ -55,6 +68,7 @@ def environment() -> jinja2.Environment:
     env.filters["py"] = repr
     env.filters["json"] = lambda v: json.dumps(v, ensure_ascii=False)
     env.filters["dotstr"] = _dot_string
+    env.filters["rows"] = table_rows
     return env
 
 
@@ -211,26 +225,29 @@ def json_context(t: Tables, m: Machine, prov: Provenance, annotate: bool = True)
         hi = v.hi if v.kind == "int" else v.size - 1
         bit_names.append(f"{v.name}@0.{v.lo}.{hi}")
         bit_names += [f"{v.name}@{b}" for b in range(1, v.bits)]
-    nodes = []
-    bits_of: list[dict[object, list[int]]] = [{} for _ in t.variables]
-    """Per variable, the bits of each value met (offset binary, lowest bit first)."""
+    lines: list[str] = []
+    """One line per node: its id, rank, state bits and successors, as JSON."""
+    bits_of: list[dict[object, str]] = [{} for _ in t.variables]
+    """Per variable, the bits of each value met (offset binary, lowest bit first), printed."""
+    edge_start, edge_target = t.edge_start, t.edge_target
     for n, vals in enumerate(m.values):
-        state: list[int] = []
+        state: list[str] = []
         for v, known, val in zip(t.variables, bits_of, vals, strict=True):
             found = known.get(val)
             if found is None:
                 code = v.code(val)
-                found = known[val] = [(code >> b) & 1 for b in range(v.bits)]
-            state += found
-        lo, hi = t.edge_start[n], t.edge_start[n + 1]
-        nodes.append({"id": n, "rank": t.goal[n], "state": state,
-                      "trans": list(t.edge_target[lo:hi])})
+                found = known[val] = ", ".join(str((code >> b) & 1) for b in range(v.bits))
+            state.append(found)
+        trans = ", ".join(map(str, edge_target[edge_start[n]:edge_start[n + 1]]))
+        lines.append(f'"{n}": {{"rank": {t.goal[n]}, "state": [{", ".join(state)}], '
+                     f'"trans": [{trans}]}}')
     meta = json.dumps(metadata(t, prov, annotate), sort_keys=True, ensure_ascii=False)
     return {
         "slugs_version": f"stride {stride.__version__}",
         "bit_names": bit_names,
         "metadata": meta,
-        "nodes": nodes,
+        "nodes": "".join(line + ",\n" for line in lines[:-1]) + (
+            lines[-1] + "\n" if lines else ""),
     }
 
 

@@ -28,7 +28,10 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from itertools import chain
 
+import numpy as np
+import numpy.typing as npt
 from stride.compiler.ir import BoolDomain, EnumDomain, IntDomain, Value, Variable
 from stride.compiler.machine import Machine
 from stride.dsl.diagnostics import Diagnostic, StrideError
@@ -204,6 +207,18 @@ class Tables:
         return {c.name: c.value((code // c.stride) % c.size) for c in side}
 
 
+class _Weights(dict[Value, int]):
+    """A variable's code times its stride, per value (computed on first sight)."""
+
+    def __init__(self, c: VarCodec) -> None:
+        super().__init__()
+        self.c = c
+
+    def __missing__(self, value: Value) -> int:
+        found = self[value] = self.c.code(value) * self.c.stride
+        return found
+
+
 def build_tables(machine: Machine, name: str) -> Tables:
     """The tables of ``machine``; ``name`` becomes the controller's identifier."""
     ident = identifier(name)
@@ -224,42 +239,65 @@ def build_tables(machine: Machine, name: str) -> Tables:
     in_pos = [(position[c.name], c) for c in inputs]
     out_pos = [(position[c.name], c) for c in outputs]
 
-    def packed(vals: tuple[Value, ...], side: list[tuple[int, VarCodec]]) -> int:
-        return sum(c.code(vals[p]) * c.stride for p, c in side)
+    num_nodes = machine.num_nodes
+    columns = (list(zip(*machine.values, strict=True)) if num_nodes
+               else [() for _ in machine.variables])
+    """Each variable's value at every node."""
 
-    node_input = tuple(packed(vals, in_pos) for vals in machine.values)
-    node_output = tuple(packed(vals, out_pos) for vals in machine.values)
+    def packed(side: list[tuple[int, VarCodec]]) -> npt.NDArray[np.int64]:
+        """Every node's packed code of ``side`` (the sum fits: codes stay below 2^63)."""
+        out = np.zeros(num_nodes, dtype=np.int64)
+        for p, c in side:
+            weight = _Weights(c)
+            out += np.fromiter(map(weight.__getitem__, columns[p]), dtype=np.int64,
+                               count=num_nodes)
+        return out
+
+    node_in = packed(in_pos)
+    node_input = tuple(node_in.tolist())
+    node_output = tuple(packed(out_pos).tolist())
     label_pos = list(enumerate(inputs))
     transient = [c for c in inputs if c.name in machine.transient]
 
-    def key(code: int) -> int:
+    def key(code: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
         for c in transient:
-            code -= (code // c.stride) % c.size * c.stride
+            code = code - (code // c.stride) % c.size * c.stride
         return code
 
-    label_codes: dict[tuple[Value, ...], int] = {}
-    """Each distinct label's input code (labels recur on many edges)."""
-
-    def label_code(lbl: tuple[Value, ...]) -> int:
-        found = label_codes.get(lbl)
-        if found is None:
-            found = label_codes[lbl] = sum(c.code(lbl[k]) * c.stride for k, c in label_pos)
-        return found
-
-    edge_start = [0]
-    edge_input: list[int] = []
-    edge_target: list[int] = []
-    for n, out in enumerate(machine.edges):
-        rows = sorted((label_code(lbl), succ) for lbl, succ in out)
-        # a node may have no edge at all: the environment has no legal move there (it loses)
-        for (code, succ), nxt in zip(rows, [*rows[1:], (-1, -1)][:len(rows)], strict=True):
-            if code == nxt[0]:
-                raise ValueError(f"node {n} has two edges for one input")
-            if node_input[succ] != code and (not transient or key(node_input[succ]) != key(code)):
-                raise ValueError(f"edge {n} -> {succ}: the label is not the successor's input")
-            edge_input.append(code)
-            edge_target.append(succ)
-        edge_start.append(len(edge_input))
+    # every edge in one array, its input code computed once per label object (extraction
+    # shares one tuple among the edges with the same input)
+    counts = np.fromiter(map(len, machine.edges), dtype=np.int64, count=num_nodes)
+    total = int(counts.sum())
+    pairs = list(chain.from_iterable(machine.edges))
+    labels: tuple[tuple[Value, ...], ...] = tuple(lbl for lbl, _ in pairs)
+    succ = np.fromiter((s for _, s in pairs), dtype=np.int64, count=total)
+    src = np.repeat(np.arange(num_nodes, dtype=np.int64), counts)
+    _, first, which = np.unique(np.fromiter(map(id, labels), dtype=np.uint64, count=total),
+                                return_index=True, return_inverse=True)
+    per_label = np.asarray(
+        [sum(c.code(labels[e][k]) * c.stride for k, c in label_pos) for e in first.tolist()],
+        dtype=np.int64)
+    code = per_label[which.reshape(-1)] if total else np.zeros(0, dtype=np.int64)
+    # each node's edges sorted by input code (then target); a node may have no edge at all:
+    # the environment has no legal move there (it loses)
+    order = np.lexsort((succ, code, src))
+    code, succ, src = code[order], succ[order], src[order]
+    twice = np.zeros(total, dtype=np.bool_)
+    twice[:-1] = (code[1:] == code[:-1]) & (src[1:] == src[:-1])
+    target_in = node_in[succ]
+    other = target_in != code
+    if transient:
+        other &= key(target_in) != key(code)
+    bad = np.flatnonzero(twice | other)
+    if bad.size:
+        e = int(bad[0])
+        if twice[e]:
+            raise ValueError(f"node {int(src[e])} has two edges for one input")
+        raise ValueError(f"edge {int(src[e])} -> {int(succ[e])}: the label is not the "
+                         "successor's input")
+    edge_start = [0, *np.cumsum(counts).tolist()]
+    edge_input = code.tolist()
+    edge_target = succ.tolist()
     init = sorted((node_input[n], n) for n in dict.fromkeys(machine.initial))
     return Tables(
         name=ident,
