@@ -8,12 +8,18 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from strategies.games import games
 from stride.compiler import pipeline
+from stride.compiler.bdd import make_manager
 from stride.compiler.emit import Provenance
 from stride.compiler.emit import build as build_module
+from stride.compiler.encode import encode
 from stride.compiler.order import sifted_levels
 from stride.compiler.portfolio import Rival, wanted
-from stride.compiler.solve import SolveStopped
+from stride.compiler.solve import SolveStopped, solve
+from stride.compiler.strategy import extract
 
 ROOT = Path(__file__).resolve().parent.parent
 LARGE = ROOT / "examples" / "belief_cdc.stride"  # 331 safety conjuncts: a rival's game
@@ -83,3 +89,19 @@ def test_solver_stops_when_asked() -> None:
     game = pipeline.load(LARGE)
     with pytest.raises(SolveStopped):
         pipeline.check(game, stop=lambda: True)
+
+
+@settings(max_examples=30, deadline=None)
+@given(games(max_bits=7), st.randoms(use_true_random=False))
+def test_the_machine_does_not_depend_on_the_variable_order(game: Any, rng: Any) -> None:
+    """What lets either process's machine win: extraction under any BDD variable order (here
+    a random permutation of all bits) gives the machine of the static order."""
+    static = encode(game, make_manager("oxidd"), ordering="interleave")
+    levels = list(static.mgr.var_name(i) for i in static.mgr.level_order())
+    rng.shuffle(levels)
+    shuffled = encode(game, make_manager("oxidd"), levels=levels)
+    assert [shuffled.mgr.var_name(i) for i in shuffled.mgr.level_order()] == levels
+    first, second = (solve(sym, strategy=True, reachable=True) for sym in (static, shuffled))
+    assert first.realizable == second.realizable
+    if first.realizable:
+        assert extract(first)[0] == extract(second)[0]
