@@ -27,9 +27,10 @@ import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
+from operator import itemgetter
 
 import numpy as np
-from stride.compiler.bdd.protocol import Function
+from stride.compiler.bdd.protocol import Function, VarSet
 from stride.compiler.encode import SymbolicGame, code_value
 from stride.compiler.ir import BoolDomain, EnumDomain, InitSemantics, IntDomain, Value
 from stride.compiler.machine import Machine
@@ -73,9 +74,10 @@ def enumerate_assignments(sym: SymbolicGame, f: Function, over: list[int]) -> li
     return out
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _Input:
-    """One input valuation, as extraction meets it at many nodes."""
+    """One input valuation, as extraction meets it at many nodes (made once per valuation, so
+    compared and hashed by identity)."""
 
     key: tuple[bool, ...]
     """The env′ bits, most significant first: the successor's env bits in that order."""
@@ -86,6 +88,10 @@ class _Input:
     """The edge label: the input's values in the order of the inputs."""
     order: tuple[tuple[int, object], ...]
     """The label's sort key (edges are sorted by label)."""
+
+
+_Successor = tuple[tuple[bool, ...], tuple[tuple[bool, ...], int], int]
+"""A successor: its state's bits, its key (masked bits, goal) and its goal."""
 
 
 class Extractor:
@@ -149,6 +155,18 @@ class Extractor:
         """Each current and input variable's negative and positive literal."""
         self.sys_cur_varset = self.mgr.varset(self.sys_cur_bits)
         self.env_cur_varset = self.mgr.varset(self.env_cur_bits)
+        cur_bits = self.env_cur_bits + self.sys_cur_bits
+        self._cur_position = {b: k for k, b in enumerate(cur_bits)}
+        """Each current bit's position in a node's state (env bits, then sys bits)."""
+        self._first_get: dict[object, Callable[[tuple[bool, ...]], tuple[bool, ...]]] = {}
+        self._second_get: dict[object, Callable[[tuple[bool, ...]], tuple[bool, ...]]] = {}
+        """Per function key, the values of its first and second bits read off a node's state."""
+        self._all_sys_get = _getter([self._cur_position[b] for b in self.sys_cur_bits])
+        self._first_varset: dict[object, VarSet] = {}
+        self._second_varset: dict[object, VarSet] = {}
+        """Per function key, its first and second bits as variable sets: quantifying only the
+        bits a cofactor assigns stops OxiDD's walk below the lowest of them (the function
+        mentions no other current bit, so the cofactor is the same)."""
         self._first: dict[tuple[object, tuple[bool, ...]], Function] = {}
         """Cofactors by the system's current bits, per function key and their values."""
         self._first_bits: dict[object, list[int]] = {}
@@ -168,13 +186,14 @@ class Extractor:
             for k, (_, target) in enumerate(goal_entries):
                 bound = entry_bound[j][k] & cur_all
                 others = self.mgr.varset(sorted(cur_all - bound))
-                if self.mgr.exists(target, others) == self.mgr.forall(target, others):
+                if self.mgr.exists(target, others) == target:  # independent of the others
                     self._key_by(("entry", j, k), bound, second=True)
+        self._walk = self.mgr.assignment_walk(self.env_next_bits)
+        """The allowed inputs' walk, shared by all nodes (their ρe cofactors share nodes)."""
         self._input_memo: dict[Function, list[_Input]] = {}
         self._pick_memo: dict[Function, tuple[bool, ...]] = {}
-        self._answer_memo: dict[tuple[Function, Function, tuple[bool, ...]],
-                                tuple[tuple[bool, ...], bool]] = {}
-        """Per (options, towards, input): the answer and whether it reaches the goal.  Nodes
+        self._answer_memo: dict[tuple[Function, Function, int], dict[_Input, _Successor]] = {}
+        """Per (options, towards, goal), the successor each input is answered with.  Nodes
         share few distinct cofactored (options, towards) pairs (254 for 24,998 nodes on the
         two-obstacle joint belief game), so most answers are looked up, not computed."""
         self._input_records: dict[tuple[bool, ...], _Input] = {}
@@ -214,20 +233,23 @@ class Extractor:
         """Key the cofactors of function ``key``, which mentions no current bit outside
         ``support``, by the bits it does mention (and, with ``second``, cache its cofactor by
         the whole state too)."""
-        self._first_bits[key] = [b for b in self.sys_cur_bits if b in support]
+        bits = self._first_bits[key] = [b for b in self.sys_cur_bits if b in support]
+        self._first_get[key] = _getter([self._cur_position[b] for b in bits])
+        self._first_varset[key] = self.mgr.varset(bits)
         if second:
-            self._second_bits[key] = [b for b in self.env_cur_bits if b in support]
+            bits = self._second_bits[key] = [b for b in self.env_cur_bits if b in support]
+            self._second_get[key] = _getter([self._cur_position[b] for b in bits])
+            self._second_varset[key] = self.mgr.varset(bits)
 
     def _inputs(self, allowed: Function) -> list[_Input]:
         """``enumerate_assignments(allowed, env′ bits)``, the same inputs in the same
         least-first order, by the manager's walk of the function's nodes
-        (:meth:`~stride.compiler.bdd.protocol.Manager.assignments`: no BDD operation when the
-        env′ bits are in level order).  Memoised by the function: nodes whose states allow the
-        same inputs share the work."""
+        (:meth:`~stride.compiler.bdd.protocol.Manager.assignment_walk`: no BDD operation, and
+        the sub-diagrams the nodes' functions share walked once).  Memoised by the function:
+        nodes whose states allow the same inputs share the work."""
         found = self._input_memo.get(allowed)
         if found is None:
-            found = [self._input(values)
-                     for values in self.mgr.assignments(allowed, self.env_next_bits)]
+            found = [self._input(values) for values in self._walk(allowed)]
             self._input_memo[allowed] = found
         return found
 
@@ -297,37 +319,47 @@ class Extractor:
             cube = found
         return cube
 
-    def _at(self, key: object, f: Function, state: dict[int, bool],
+    def _at(self, key: object, f: Function, state: tuple[bool, ...],
             chi_env: Function) -> Function:
-        """The cofactor of ``f`` by the node's current state, in two steps: by the system's
-        current bits (cached per ``key`` and the values of the bits ``f`` mentions, which few
-        distinct robot states share), then by the environment's (the node's cube
-        ``chi_env``; cached too for the functions that mention few environment bits).  Equal
-        to the cofactor by the whole state's cube at once."""
-        bits = self._first_bits.get(key, self.sys_cur_bits)
-        values = tuple(state[b] for b in bits)
-        env_bits = self._second_bits.get(key)
-        if env_bits is not None:
-            env_values = tuple(state[b] for b in env_bits)
+        """The cofactor of ``f`` by the node's current state (its bits in the order of the
+        env then sys current bits), in two steps: by the system's current bits (cached per
+        ``key`` and the values of the bits ``f`` mentions, which few distinct robot states
+        share), then by the environment's (the node's cube ``chi_env``; cached too for the
+        functions that mention few environment bits, and skipped for those that mention
+        none).  Equal to the cofactor by the whole state's cube at once."""
+        values = self._first_get.get(key, self._all_sys_get)(state)
+        env_get = self._second_get.get(key)
+        if env_get is not None:
+            env_values = env_get(state)
             whole = self._second.get((key, values, env_values))
             if whole is not None:
                 return whole
         g = self._first.get((key, values))
         if g is None:
-            g = self.mgr.and_exists(f, self._cube({b: state[b] for b in bits}),
-                                    self.sys_cur_varset)
+            bits = self._first_bits.get(key, self.sys_cur_bits)
+            g = self.mgr.and_exists(f, self._cube(dict(zip(bits, values, strict=True))),
+                                    self._first_varset.get(key, self.sys_cur_varset))
             self._first[(key, values)] = g
-        out = self.mgr.and_exists(g, chi_env, self.env_cur_varset)
-        if env_bits is not None:
-            self._second[(key, values, env_values)] = out
+        if env_get is None:
+            return self.mgr.and_exists(g, chi_env, self.env_cur_varset)
+        # f mentions no environment bit but those it is keyed by (none: no second step)
+        if len(env_values) == len(self.env_cur_bits):
+            out = self.mgr.and_exists(g, chi_env, self.env_cur_varset)
+        elif env_values:
+            cube = self._cube(dict(zip(self._second_bits[key], env_values, strict=True)))
+            out = self.mgr.and_exists(g, cube, self._second_varset[key])
+        else:
+            out = g
+        self._second[(key, values, env_values)] = out
         return out
 
-    def _entry(self, goal: int, state: dict[int, bool], chi_env: Function,
+    def _entry(self, goal: int, state: tuple[bool, ...], chi_env: Function,
                hint: int | None = None) -> int:
         """The first strategy entry of ``goal`` whose states include the node's state (the
-        least i whose prefix union holds there: binary search, the prefixes only grow).
-        ``hint``, an index to try first (the entry of the node's parent, less one: moves go to
-        lower rings), only narrows the search; the answer is the same."""
+        least i whose prefix union holds there; the prefixes only grow).  ``hint``, an index
+        to try first (the entry of the node's parent: moves stay in its ring or go to lower
+        ones), only narrows the search, galloping down from it when it holds; the answer is
+        the same as a binary search's."""
         covers, false = self.covers[goal], self.mgr.false
 
         def holds(i: int) -> bool:
@@ -335,15 +367,18 @@ class Extractor:
 
         if not covers:
             raise _no_answer()
-        lo, hi = 0, len(covers) - 1
-        if hint is not None and 0 <= hint < hi and holds(hint):
-            if hint == 0 or not holds(hint - 1):
-                return hint
-            hi = hint - 1  # the union holds at hi: search below
+        last = len(covers) - 1
+        lo, hi = 0, last  # the answer is in [lo, hi]
+        if hint is not None and 0 <= hint <= last and holds(hint):
+            hi, step = hint, 1
+            while hi - step >= 0 and holds(hi - step):
+                hi -= step
+                step *= 2
+            lo = max(hi - step + 1, 0)  # hi - step fails (or is below 0)
         else:
-            if hint is not None and 0 <= hint < hi:
+            if hint is not None and 0 <= hint <= last:
                 lo = hint + 1
-            if not holds(hi):
+            if lo > last or not holds(last):
                 raise _no_answer()
         while lo < hi:
             mid = (lo + hi) // 2
@@ -353,15 +388,14 @@ class Extractor:
                 hi = mid
         return lo
 
-    def _moves(self, state: dict[int, bool], goal: int, hint: int | None = None
+    def _moves(self, state: tuple[bool, ...], goal: int, hint: int | None = None
                ) -> tuple[Function, Function, Function]:
         """For one node: the inputs ρe allows (over e′), and the moves its strategy entry
         allows and those that reach Gj ∧ Z′ (over e′ and s′), all cofactored by the state
         (:meth:`_at`), so that one input's answer is a cofactor by the input alone.  The
         node's strategy entry is left in ``self.entry_found`` (``hint``: see :meth:`_entry`)."""
         mgr = self.mgr
-        chi_env = self._state_cube(self.env_cur_bits,
-                                   tuple(state[b] for b in self.env_cur_bits))
+        chi_env = self._state_cube(self.env_cur_bits, state[:len(self.env_cur_bits)])
         allowed = mgr.true
         for k, part in enumerate(self.sym.env_trans.parts):
             allowed = allowed & self._at(("env", k), part, state, chi_env)
@@ -384,25 +418,32 @@ class Extractor:
             choice = self._pick_memo[f] = tuple(picked[b] for b in self.sys_next_bits)
         return choice
 
+    def _answers(self, options: Function, towards: Function, goal: int
+                 ) -> dict[_Input, _Successor]:
+        """The table of the successors :meth:`_answer` gives inputs at (options, towards),
+        pursuing ``goal``, filled as inputs meet it."""
+        key = (options, towards, goal)
+        table = self._answer_memo.get(key)
+        if table is None:
+            table = self._answer_memo[key] = {}
+        return table
+
     def _answer(self, options: Function, towards: Function, goal: int, inp: _Input
-                ) -> tuple[tuple[bool, ...], int]:
-        """The system's answer to ``inp`` (values of the s′ bits) and the next memory."""
-        memo_key = (options, towards, inp.key)
-        found = self._answer_memo.get(memo_key)
-        if found is None:
-            mgr = self.mgr
-            # towards ⊆ options, so a preferred move settles the answer without ``here``
-            preferred = mgr.and_exists(towards, inp.cube, self.env_next_varset)
-            if preferred != mgr.false:
-                found = (self._pick(preferred), True)
-            else:
-                here = mgr.and_exists(options, inp.cube, self.env_next_varset)
-                if here == mgr.false:
-                    raise _no_answer()
-                found = (self._pick(here), False)
-            self._answer_memo[memo_key] = found
-        answer, reached = found
-        return answer, (goal + 1) % len(self.entries) if reached else goal
+                ) -> _Successor:
+        """The system's answer to ``inp`` (values of the s′ bits) and the next memory, as the
+        successor's bits, its key and the goal it pursues."""
+        mgr = self.mgr
+        # towards ⊆ options, so a preferred move settles the answer without ``here``
+        preferred = mgr.and_exists(towards, inp.cube, self.env_next_varset)
+        if preferred != mgr.false:
+            answer, reached = self._pick(preferred), True
+        else:
+            here = mgr.and_exists(options, inp.cube, self.env_next_varset)
+            if here == mgr.false:
+                raise _no_answer()
+            answer, reached = self._pick(here), False
+        new_goal = (goal + 1) % len(self.entries) if reached else goal
+        return inp.key + answer, (inp.masked + answer, new_goal), new_goal
 
     def initial_states(self) -> list[dict[int, bool]]:
         sym, mgr = self.sym, self.mgr
@@ -431,17 +472,9 @@ class Extractor:
         goals: list[int] = []
         edges: list[list[tuple[_Input, int]]] = []
         hints: list[int | None] = []
-        """Per node, the strategy entry to try first: its first parent's, less one, when the
-        parent pursued the same goal (a search hint only, see :meth:`_entry`)."""
+        """Per node, the strategy entry to try first: its first parent's, when the parent
+        pursued the same goal (a search hint only, see :meth:`_entry`)."""
         queue: deque[int] = deque()
-
-        def node(bits: tuple[bool, ...], key: tuple[bool, ...], goal: int,
-                 hint: int | None = None) -> int:
-            """The node of state ``bits`` (``key``: masked) pursuing ``goal``, made when new."""
-            found = index.get((key, goal))
-            if found is None:
-                found = index[(key, goal)] = new(bits, goal, hint)
-            return found
 
         def new(bits: tuple[bool, ...], goal: int, hint: int | None) -> int:
             n = len(states)
@@ -468,14 +501,19 @@ class Extractor:
         while queue:
             n = queue.popleft()
             goal = goals[n]
-            allowed, options, towards = self._moves(dict(zip(cur_bits, states[n],
-                                                             strict=True)), goal, hints[n])
-            hint = self.entry_found - 1
+            allowed, options, towards = self._moves(states[n], goal, hints[n])
+            hint = self.entry_found
             out = edges[n]
+            table = self._answers(options, towards, goal)
             for inp in self._inputs(allowed):
-                answer, new_goal = self._answer(options, towards, goal, inp)
-                out.append((inp, node(inp.key + answer, inp.masked + answer, new_goal,
-                                      hint if new_goal == goal else None)))
+                found = table.get(inp)
+                if found is None:
+                    found = table[inp] = self._answer(options, towards, goal, inp)
+                bits, key, new_goal = found
+                succ = index.get(key)
+                if succ is None:
+                    succ = index[key] = new(bits, new_goal, hint if new_goal == goal else None)
+                out.append((inp, succ))
             done += 1
             if progress and done % 2000 == 0:
                 progress(f"strategy extraction: {done} nodes expanded, {len(queue)} queued")
@@ -583,6 +621,16 @@ def minimise(machine: Machine) -> Machine:
         initial=tuple(dict.fromkeys(order[block[n]] for n in machine.initial)),
         transient=machine.transient,
     )
+
+
+def _getter(positions: list[int]) -> Callable[[tuple[bool, ...]], tuple[bool, ...]]:
+    """The values at ``positions`` of a tuple, as a tuple."""
+    if not positions:
+        return lambda values: ()
+    if len(positions) == 1:
+        (k,) = positions
+        return lambda values: (values[k],)
+    return itemgetter(*positions)
 
 
 def _no_answer() -> StrideError:

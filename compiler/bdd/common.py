@@ -175,6 +175,123 @@ def all_paths_any_order(
     return sorted(tuple(path[pos] for pos in where) for path in walked)
 
 
+_MISSING: Any = object()
+
+
+class AssignmentWalk:
+    """:func:`all_paths_any_order` for many functions over the same ``over``, sharing the walk
+    of their common sub-diagrams: the assignments of a node to the walk's variables from
+    position k on are listed once per (node, k) and kept while the walk is (the caller's memo,
+    released with it).  Each call returns the list :func:`all_paths_any_order` (in level order:
+    :func:`all_paths`) returns — ``None`` when ``f`` depends on a variable outside ``over``.
+
+    Inside, an assignment is an integer with the walk's position k (level order) at bit
+    n − 1 − k, so that a node's list is its low child's followed by its high child's with bit
+    n − 1 − k set — ascending, least first.  Each distinct integer is read back once into its
+    tuple in the order of ``over`` and that order's integer, by which a call's list is sorted.
+
+    ``levels`` are the variables' levels when the walk is made; the diagram must not be
+    reordered while it is in use (a back end that reorders makes a new walk after a
+    reordering).  ``top_var``/``cofactors`` as for :func:`least_path`."""
+
+    def __init__(
+        self,
+        over: Sequence[int],
+        levels: Sequence[int],
+        top_var: Callable[[Function], int | None],
+        cofactors: Callable[[Function], tuple[Function, Function]],
+        false: Function,
+        true: Function,
+    ) -> None:
+        self.over = tuple(over)
+        self.levels = tuple(levels)
+        n = len(over)
+        self._by_level = sorted(range(n), key=lambda k: levels[k])
+        """Positions in ``over`` of the walk's variables, top level first."""
+        self._vars = [over[k] for k in self._by_level]
+        self._position = {v: k for k, v in enumerate(self._vars)}
+        self._in_order = self._by_level == list(range(n))
+        self._top_var, self._cofactors = top_var, cofactors
+        self._false, self._true = false, true
+        self._memo: dict[tuple[Function, int], list[int] | None] = {}
+        self._read: dict[int, tuple[int, tuple[bool, ...]]] = {}
+        """Per walked integer: the same assignment as an integer in the order of ``over``
+        (its first variable most significant) and as a tuple in that order."""
+
+    def __call__(self, f: Function) -> list[tuple[bool, ...]] | None:
+        walked = self._walk(f)
+        if walked is None:
+            return None
+        read = self._read
+        try:
+            pairs = [read[x] for x in walked]
+        except KeyError:
+            pairs = [read[x] if x in read else self._read_back(x) for x in walked]
+        if not self._in_order:
+            pairs.sort()  # the integers differ, so no tuple is compared
+        return [values for _, values in pairs]
+
+    def _read_back(self, x: int) -> tuple[int, tuple[bool, ...]]:
+        """Walked integer ``x`` in the order of ``over`` (see :attr:`_read`)."""
+        n = len(self._vars)
+        values = [False] * n
+        for pos, k in enumerate(self._by_level):
+            values[k] = bool(x >> (n - 1 - pos) & 1)
+        code = 0
+        for value in values:
+            code = code << 1 | value
+        found = self._read[x] = (code, tuple(values))
+        return found
+
+    def _walk(self, f: Function) -> list[int] | None:
+        """Every satisfying assignment to the walk's variables (level order), least first, as
+        :func:`all_paths` finds them, coded as integers (see the class docstring)."""
+        memo = self._memo
+        if (f, 0) in memo:
+            return memo[(f, 0)]
+        variables, position, n = self._vars, self._position, len(self._vars)
+        top_var, cofactors, false, true = self._top_var, self._cofactors, self._false, self._true
+        stack: list[tuple[Function, int]] = [(f, 0)]
+        while stack:
+            key = stack[-1]
+            if key in memo:
+                stack.pop()
+                continue
+            g, k = key
+            if g == false:
+                memo[key] = []
+                stack.pop()
+                continue
+            if k == n:
+                memo[key] = [0] if g == true else None
+                stack.pop()
+                continue
+            top = top_var(g)
+            if top == variables[k]:
+                low, high = cofactors(g)
+            elif top is None or position.get(top, -1) > k:
+                low = high = g
+            else:  # a variable outside ``over``
+                memo[key] = None
+                stack.pop()
+                continue
+            low_key, high_key = (low, k + 1), (high, k + 1)
+            lows, highs = memo.get(low_key, _MISSING), memo.get(high_key, _MISSING)
+            if lows is _MISSING or highs is _MISSING:
+                if lows is _MISSING:
+                    stack.append(low_key)
+                if highs is _MISSING and high_key != low_key:
+                    stack.append(high_key)
+                continue
+            stack.pop()
+            if lows is None or highs is None:
+                memo[key] = None
+            else:
+                bit = 1 << (n - 1 - k)
+                memo[key] = lows + [s | bit for s in highs]
+        return memo[(f, 0)]
+
+
 def least_by_cofactors(
     f: Function,
     over: Sequence[int],

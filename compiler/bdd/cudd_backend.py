@@ -19,12 +19,13 @@ from __future__ import annotations
 
 import os
 import warnings
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import dd.cudd
 from stride.compiler.bdd.common import (
+    AssignmentWalk,
     all_paths,
     all_paths_any_order,
     check_index,
@@ -387,6 +388,29 @@ class CuddManager:
         if out is None:
             raise uncovered_error(self.support(f), over)
         return out
+
+    def assignment_walk(
+        self, over: Sequence[int]
+    ) -> Callable[[CuddFunction], list[tuple[bool, ...]]]:
+        """``f ↦ assignments(f, over)`` sharing one walk's sub-diagram lists
+        (:class:`~.common.AssignmentWalk`), made afresh when CUDD has reordered since."""
+        over = tuple(over)
+        check_over(over, len(self._vars))
+        bdd = self._bdd
+        names = [self._names[v] for v in over]
+        walks: list[AssignmentWalk] = []
+
+        def assignments(f: CuddFunction) -> list[tuple[bool, ...]]:
+            levels = tuple(bdd.level_of_var(name) for name in names)
+            if not walks or walks[0].levels != levels:
+                walks[:] = [AssignmentWalk(over, levels, self._top_var, _low_high, bdd.false,
+                                           bdd.true)]
+            out = walks[0](f.node)
+            if out is None:
+                raise uncovered_error(self.support(f), over)
+            return out
+
+        return assignments
 
     def _top_var(self, u: Any) -> int | None:
         name = u.var

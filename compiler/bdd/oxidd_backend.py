@@ -25,7 +25,7 @@ Sizing (measured with OxiDD 0.13 on the 2-core development machine, by VmRSS/VmH
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -33,6 +33,7 @@ import oxidd.bcdd
 import oxidd.bdd
 from oxidd.util import BooleanOperator
 from stride.compiler.bdd.common import (
+    AssignmentWalk,
     all_paths,
     all_paths_any_order,
     check_index,
@@ -272,6 +273,22 @@ class OxiddManager:
         if out is None:
             raise uncovered_error(self.support(f), over)
         return out
+
+    def assignment_walk(self, over: Sequence[int]) -> Callable[[Function], list[tuple[bool, ...]]]:
+        """``f ↦ assignments(f, over)`` sharing one walk's sub-diagram lists
+        (:class:`~.common.AssignmentWalk`; OxiDD does not reorder, so the levels stay put)."""
+        over = tuple(over)
+        check_over(over, len(self._vars))
+        walk = AssignmentWalk(over, [self._mgr.var_to_level(v) for v in over], _node_var,
+                              _low_high, self._false, self._true)
+
+        def assignments(f: Function) -> list[tuple[bool, ...]]:
+            out = walk(f)
+            if out is None:
+                raise uncovered_error(self.support(f), over)
+            return out
+
+        return assignments
 
     def _cofactor(self, f: Function, v: int, value: bool) -> Function:
         x = self._vars[v]

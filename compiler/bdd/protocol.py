@@ -13,7 +13,7 @@ pick.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any, Protocol, TypeAlias, runtime_checkable
 
 Function: TypeAlias = Any
@@ -100,6 +100,12 @@ class Manager(Protocol):
         """Every satisfying assignment to ``over``, as values in that order, least first (the
         order of repeated :meth:`pick` with each pick excluded).  ``over`` must cover the
         support of ``f`` (:class:`ValueError` otherwise)."""
+        ...
+
+    def assignment_walk(self, over: Sequence[int]) -> Callable[[Function], list[tuple[bool, ...]]]:
+        """``f ↦ assignments(f, over)`` for many functions over the same ``over``: the walk
+        keeps what it found per sub-diagram while the caller keeps it (functions sharing
+        nodes share the work).  The same lists, the same :class:`ValueError`."""
         ...
 
     def node_count(self, f: Function) -> int:
