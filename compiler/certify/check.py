@@ -25,6 +25,8 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from itertools import chain
+from operator import itemgetter
 
 import numpy as np
 import numpy.typing as npt
@@ -170,35 +172,55 @@ class _Certifier:
             self.cols = self.table.columns(m.variables, m.values)
         except EvaluationError as err:
             raise self.fail(f"has a node value outside its domain: {err}") from None
-        start = [0]
-        src: list[int] = []
-        dst: list[int] = []
-        for n, out in enumerate(m.edges):
-            if len({label for label, _ in out}) != len(out):
-                raise self.fail(f"has two edges for one input at node {n}")
-            for _, succ in out:
-                if not 0 <= succ < m.num_nodes:
-                    raise self.fail(f"has an edge from node {n} to a missing node {succ}")
-                src.append(n)
-                dst.append(succ)
-            start.append(len(src))
+        counts = np.fromiter(map(len, m.edges), dtype=np.int64, count=len(m.edges))
+        total = int(counts.sum())
+        pairs = list(chain.from_iterable(m.edges))
+        edge_labels = list(map(itemgetter(0), pairs))
+        succs = list(map(itemgetter(1), pairs))
+        src_arr = np.repeat(np.arange(len(m.edges), dtype=np.int64), counts)
+        # labels are numbered per label object (extraction shares one tuple among the edges
+        # with the same input), so each object's values are checked and numbered once
+        _, first, which = np.unique(np.fromiter(map(id, edge_labels), dtype=np.uint64,
+                                                count=total),
+                                    return_index=True, return_inverse=True)
+        which = which.reshape(-1).astype(np.int64)
+        objects: list[tuple[object, ...]] = [edge_labels[e] for e in first.tolist()]
+        # the first node with two edges for one input (equal labels, whichever objects) or an
+        # edge to a missing node, in node order (the repeat first at one node)
+        alike: dict[tuple[object, ...], int] = {}
+        value = np.asarray([alike.setdefault(lbl, len(alike)) for lbl in objects],
+                           dtype=np.int64)[which] if total else np.zeros(0, dtype=np.int64)
+        order = np.lexsort((value, src_arr))
+        twice = src_arr[order][1:][(value[order][1:] == value[order][:-1])
+                                   & (src_arr[order][1:] == src_arr[order][:-1])]
+        n_nodes = m.num_nodes
+        if set(map(type, succs)) <= {int}:
+            dst_arr = np.asarray(succs, dtype=np.int64).reshape(total)
+            missing = np.flatnonzero((dst_arr < 0) | (dst_arr >= n_nodes))
+        else:
+            fine = [isinstance(x, (int, np.integer)) and 0 <= x < n_nodes for x in succs]
+            missing = np.flatnonzero(~np.asarray(fine, dtype=np.bool_).reshape(total))
+            dst_arr = np.asarray([x if ok else -1 for x, ok in zip(succs, fine, strict=True)],
+                                 dtype=np.int64).reshape(total)
+        first_twice = int(twice.min()) if twice.size else n_nodes
+        first_missing = int(src_arr[missing[0]]) if missing.size else n_nodes
+        if first_twice <= first_missing and first_twice < n_nodes:
+            raise self.fail(f"has two edges for one input at node {first_twice}")
+        if missing.size:
+            raise self.fail(f"has an edge from node {first_missing} to a missing node "
+                            f"{succs[int(missing[0])]}")
+        bad_init = [n for n in m.initial
+                    if not (isinstance(n, (int, np.integer)) and 0 <= n < n_nodes)]
+        if bad_init:
+            raise self.fail(f"starts in a missing node {bad_init[0]}")
+        self.src, self.dst = src_arr, dst_arr
+        start = [0, *np.cumsum(counts).tolist()]
+        dst = dst_arr.tolist()
+        src = src_arr.tolist()
         self.start, self.target = start, dst
-        self.src = np.asarray(src, dtype=np.int64)
-        self.dst = np.asarray(dst, dtype=np.int64)
         in_pos = [k for k, v in enumerate(m.variables) if v.owner == "env"]
         label_of: dict[str, npt.NDArray[np.int64]] = {}
         """Per transient input, its value in each edge's label (its next value on the edge)."""
-        # labels are numbered per label object (extraction shares one tuple among the edges
-        # with the same input), so each object's values are checked and numbered once
-        distinct: dict[int, int] = {}
-        objects: list[tuple[object, ...]] = []
-        for out in m.edges:
-            for lbl, _ in out:
-                if id(lbl) not in distinct:
-                    distinct[id(lbl)] = len(objects)
-                    objects.append(lbl)
-        which = np.fromiter((distinct[id(lbl)] for out in m.edges for lbl, _ in out),
-                            dtype=np.int64, count=len(src))
         for j, p in enumerate(in_pos):
             var = m.variables[p]
             try:

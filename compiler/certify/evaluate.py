@@ -76,9 +76,19 @@ class SymbolTable:
                 ) -> dict[str, npt.NDArray[np.int64]]:
         """Per variable, the array of its numbers over ``rows`` (valuations in variable order)."""
         out: dict[str, npt.NDArray[np.int64]] = {}
-        for k, v in enumerate(variables):
-            out[v.name] = np.fromiter((self.number_of(v)(r[k]) for r in rows), dtype=np.int64,
-                                      count=len(rows))
+        sizes = set(map(len, rows)) - {len(variables)}
+        if sizes:
+            raise EvaluationError(f"a valuation of {min(sizes)} values for "
+                                  f"{len(variables)} variables")
+        by_column = list(zip(*rows, strict=True)) if rows else [() for _ in variables]
+        for v, col in zip(variables, by_column, strict=True):
+            if set(map(type, col)) <= {_TYPE.get(type(v.domain))}:
+                # one type of value: values equal as keys are the same value, numbered once
+                known = {x: self.number(v, x) for x in set(col)}
+                number: Callable[[Value], int] = known.__getitem__
+            else:
+                number = self.number_of(v)
+            out[v.name] = np.fromiter(map(number, col), dtype=np.int64, count=len(rows))
         return out
 
     def number_of(self, var: Variable) -> Callable[[Value], int]:
@@ -97,6 +107,10 @@ class SymbolTable:
 
             found = self._numbers[var.name] = number
         return found
+
+
+_TYPE: dict[type, type] = {BoolDomain: bool, IntDomain: int, EnumDomain: str}
+"""The type of a domain's values (``bool`` is not ``int`` here: ``type`` tells them apart)."""
 
 
 def _is_bool(e: Expr, table: SymbolTable) -> bool:
