@@ -23,19 +23,23 @@ on the variable order (:mod:`stride.compiler.strategy` picks least moves in the 
 order of the outputs, whatever the BDD order), so both would give the same one, and this
 process certifies whichever arrives against the game, with its own encoding.
 
-The rival is spawned (a fresh interpreter), not forked: it creates OxiDD managers, and a fork
-of a process whose OxiDD threads exist could inherit locks held by them.
+The rival is a fresh interpreter (``python -m stride.compiler.portfolio``), not a fork: it
+creates OxiDD managers, and a fork of a process whose OxiDD threads exist could inherit locks
+held by them.
 """
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import os
+import pickle
 import resource
+import select
+import subprocess
+import sys
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
 
 from stride.compiler.ir import Game, InitSemantics
 from stride.compiler.machine import Machine
@@ -66,12 +70,11 @@ def wanted(game: Game, backend: str, ordering: str) -> bool:
             and len(game.env_safety) + len(game.sys_safety) >= EARLY_SIFT_CONJUNCTS)
 
 
-def _rival_main(sender: Any, game: Game, init: str, minimised: bool) -> None:
-    """The rival process: sift after the build, encode, solve, extract (and minimise); send a
-    :class:`RivalResult`, or ``None`` when unrealizable or anything failed (this process then
-    finishes on its own and reports it)."""
+def rival_main(game: Game, init: str, minimised: bool) -> RivalResult | None:
+    """The rival's work: sift after the build, encode, solve, extract (and minimise); ``None``
+    when unrealizable or when anything failed (this process then finishes on its own and
+    reports it)."""
     resource.setrlimit(resource.RLIMIT_CPU, (RIVAL_CPU_SECONDS, RIVAL_CPU_SECONDS + 1))
-    result: RivalResult | None = None
     try:
         from stride.compiler.encode import encode
         from stride.compiler.order import sifted_levels
@@ -85,45 +88,60 @@ def _rival_main(sender: Any, game: Game, init: str, minimised: bool) -> None:
         t1 = time.perf_counter()
         solution = solve(sym, init=InitSemantics(init), strategy=True, reachable=True)
         t2 = time.perf_counter()
-        if solution.realizable:
-            machine, _ = extract(solution)
-            if minimised:
-                machine = minimise(machine)
-            result = RivalResult(machine, {"encode": t1 - t0, "solve": t2 - t1,
-                                           "extract": time.perf_counter() - t2},
-                                 {**sym.stats, "winning": solution.stats.winning_nodes})
+        if not solution.realizable:
+            return None
+        machine, _ = extract(solution)
+        if minimised:
+            machine = minimise(machine)
+        return RivalResult(machine, {"encode": t1 - t0, "solve": t2 - t1,
+                                     "extract": time.perf_counter() - t2},
+                           {**sym.stats, "winning": solution.stats.winning_nodes})
     except Exception:  # the rival is an optimisation: this process does the work anyway
-        result = None
-    try:
-        sender.send(result)
-    except (OSError, ValueError):  # this process finished first and closed the pipe
-        pass
+        return None
 
 
 class Rival:
-    """The rival process for one game; :meth:`ready` polls it (cheap: the solver asks it
+    """The rival process for one game: ``python -m stride.compiler.portfolio`` reading the
+    pickled game on its standard input and writing its pickled :class:`RivalResult` on its
+    standard output (a fresh interpreter: no fork of a process with OxiDD threads, and no
+    re-import of the caller's main module).  :meth:`ready` polls it (cheap: the solver asks
     between steps), :meth:`cancel` ends it."""
 
     def __init__(self, game: Game, init: InitSemantics, minimised: bool) -> None:
-        ctx = mp.get_context("spawn")
-        self._receiver, sender = ctx.Pipe(duplex=False)
-        self._proc = ctx.Process(target=_rival_main, args=(sender, game, init.value, minimised),
-                                 daemon=True)
         self.started = time.perf_counter()
-        self._proc.start()
-        sender.close()
+        self._proc = subprocess.Popen(
+            [sys.executable, "-m", "stride.compiler.portfolio"], stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+        blob = pickle.dumps((game, init.value, minimised), protocol=pickle.HIGHEST_PROTOCOL)
+        self._writer = threading.Thread(target=self._send, args=(blob,), daemon=True)
+        self._writer.start()  # the child reads it once its imports are done
         self._result: RivalResult | None = None
         self._over = False
+
+    def _send(self, blob: bytes) -> None:
+        stdin = self._proc.stdin
+        assert stdin is not None
+        try:
+            stdin.write(blob)
+            stdin.close()
+        except (OSError, ValueError):  # the rival is gone already
+            pass
 
     def ready(self) -> bool:
         """The rival's machine has arrived (a rival that failed or found the game
         unrealizable never is)."""
         if not self._over:
+            stdout = self._proc.stdout
+            assert stdout is not None
             try:
-                if self._receiver.poll(0):
-                    self._result = self._receiver.recv()
+                readable, _, _ = select.select([stdout], [], [], 0)
+                if readable:
+                    data = stdout.read()  # the child writes it all, then exits
                     self._over = True
-            except (EOFError, OSError):
+                    found = pickle.loads(data) if data else None
+                    self._result = found if isinstance(found, RivalResult) else None
+            except (OSError, ValueError, EOFError, AttributeError, ImportError,
+                    pickle.UnpicklingError):
                 self._over = True
         return self._result is not None
 
@@ -133,7 +151,32 @@ class Rival:
         return self._result
 
     def cancel(self) -> None:
-        if self._proc.is_alive():
+        if self._proc.poll() is None:
             self._proc.kill()
-        self._proc.join()
-        self._receiver.close()
+        self._proc.wait()
+        for stream in (self._proc.stdout, self._proc.stdin):
+            if stream is not None:
+                try:
+                    stream.close()
+                except OSError:
+                    pass
+
+
+def _main() -> None:
+    """The rival process: game in on stdin, result out on stdout.  Standard output is
+    moved aside first so that nothing printed on the way can corrupt the result."""
+    out = os.fdopen(os.dup(1), "wb")
+    os.dup2(2, 1)
+    from stride.compiler import portfolio  # this file runs as __main__: pickle the real class
+
+    game, init, minimised = pickle.load(sys.stdin.buffer)
+    result = portfolio.rival_main(game, init, minimised)
+    try:
+        out.write(pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL))
+        out.close()
+    except (OSError, ValueError):  # this process finished first and closed the pipe
+        pass
+
+
+if __name__ == "__main__":
+    _main()
