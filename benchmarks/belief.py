@@ -41,6 +41,8 @@ SLUGS_BELIEF_SECONDS = 177.0
 THESIS_TWO_OBSTACLE_SECONDS = 34 * 60.0
 THESIS_JOINT_RATIO = 0.40
 TARGET_END_TO_END = 30.0
+JOINT_REPEATS = 3
+"""End-to-end runs of the joint mission (the target's); the report takes the median."""
 
 
 def two_obstacles(mode: str) -> str:
@@ -72,7 +74,7 @@ def solve_text(text: str, name: str) -> tuple[Game, CheckResult]:
     return game, check(game, strategy=False)
 
 
-def end_to_end(text: str, name: str) -> dict[str, object]:
+def end_to_end(text: str, name: str, rival: bool = True) -> dict[str, object]:
     """parse → lower → solve → extract → minimise → certify → emit C and Python, as ``stride
     compile`` runs it (with the rival process on large games: compiler/portfolio.py), with the
     wall seconds of each phase and this process's CPU seconds (its children's apart)."""
@@ -82,7 +84,7 @@ def end_to_end(text: str, name: str) -> dict[str, object]:
     game = lower(parse_mission(text, name))
     lowered = time.perf_counter() - t0
     prov = Provenance(source=name, source_sha256=hashlib.sha256(text.encode()).hexdigest())
-    compiled = compile_game(game, Path(name).stem, prov)
+    compiled = compile_game(game, Path(name).stem, prov, rival=rival)
     seconds = time.perf_counter() - t0
     cpu1 = resource.getrusage(resource.RUSAGE_SELF)
     kids1 = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -167,13 +169,21 @@ def main(quick: bool) -> str:
     if not quick:
         _say("one obstacle: end to end")
         runs["one obstacle"] = isolated(lambda: end_to_end(one_text, "belief_cdc.stride"))
-        for mode in ("joint", "individual"):
-            _say(f"two obstacles, {mode} belief: end to end (a minute or two)")
-            runs[f"two obstacles, {mode}"] = isolated(
-                lambda mode=mode: end_to_end(two_obstacles(mode),  # type: ignore[misc]
-                                             f"belief_cdc_two_{mode}.stride"))
-            r = runs[f"two obstacles, {mode}"]
-            _say(f"  {float(r['seconds']):.1f} s: {r['certified']}")  # type: ignore[arg-type]
+        for mode, rival, times in (("joint", True, JOINT_REPEATS), ("individual", True, 1),
+                                   ("joint", False, 1)):
+            label = f"two obstacles, {mode}" + ("" if rival else ", no rival")
+            _say(f"{label}: end to end, {times} run(s) (up to a minute each)")
+            done = []
+            for _ in range(times):
+                done.append(isolated(
+                    lambda mode=mode, rival=rival: end_to_end(  # type: ignore[misc]
+                        two_obstacles(mode), f"belief_cdc_two_{mode}.stride", rival=rival)))
+                _say(f"  {float(done[-1]['seconds']):.1f} s: {done[-1]['certified']}")  # type: ignore[arg-type]
+            done.sort(key=lambda r: float(r["seconds"]))  # type: ignore[arg-type]
+            runs[label] = done[len(done) // 2]  # the median run
+            if times > 1:
+                runs[label]["all_seconds"] = [round(float(r["seconds"]), 1)  # type: ignore[arg-type]
+                                              for r in done]
         for name, r in runs.items():
             rows.append((f"{name}, end to end (certified C + Python)", float(r["seconds"]),  # type: ignore[arg-type]
                          bool(r["realizable"]), 1))
@@ -187,8 +197,11 @@ def main(quick: bool) -> str:
     if runs:
         joint, indiv = runs["two obstacles, joint"], runs["two obstacles, individual"]
         s = float(joint["seconds"])  # type: ignore[arg-type]
-        lines.append(f"- two-obstacle joint CDC end to end: {s:.1f} s (target < "
+        alone = float(runs["two obstacles, joint, no rival"]["seconds"])  # type: ignore[arg-type]
+        lines.append(f"- two-obstacle joint CDC end to end: {s:.1f} s, the median of "
+                     f"{JOINT_REPEATS} runs {joint.get('all_seconds')} (target < "
                      f"{TARGET_END_TO_END:.0f} s: {'met' if s < TARGET_END_TO_END else 'NOT met'}"
+                     f"; without the rival process {alone:.1f} s"
                      f"; thesis 34 min → {THESIS_TWO_OBSTACLE_SECONDS / s:.0f}× faster); "
                      f"{joint['certified']} ({joint['nodes']} controller nodes; certify raises "
                      "on any violation)")
