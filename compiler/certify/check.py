@@ -32,26 +32,21 @@ import numpy as np
 import numpy.typing as npt
 from stride.compiler.bdd import Function
 from stride.compiler.certify import graph
-from stride.compiler.certify.evaluate import EvaluationError, Grouping, SymbolTable, evaluate
+from stride.compiler.certify.evaluate import (
+    EvaluationError,
+    Grouping,
+    SymbolTable,
+    evaluate,
+    subexpressions,
+)
 from stride.compiler.certify.symbolic import Encoding
 from stride.compiler.ir import (
-    Add,
-    And,
-    Compare,
     Conjunct,
-    Const,
     Expr,
     Game,
-    Iff,
-    Implies,
     InitSemantics,
-    Ite,
-    Not,
-    Or,
     Section,
-    Sub,
     Var,
-    Xor,
     conj,
 )
 from stride.compiler.machine import Machine
@@ -80,35 +75,29 @@ class CertifyReport:
 
 def _current_reads(e: Expr, out: set[str]) -> None:
     """Add the variables whose current value ``e`` mentions to ``out``."""
-    stack = [e]
-    while stack:
-        match stack.pop():
-            case Var(name, primed):
-                if not primed:
-                    out.add(name)
-            case Const():
-                pass
-            case Not(a):
-                stack.append(a)
-            case And(args) | Or(args):
-                stack.extend(args)
-            case Implies(a, b) | Iff(a, b) | Xor(a, b) | Compare(_, a, b) | Add(a, b) | Sub(a, b):
-                stack += [a, b]
-            case Ite(c, a, b):
-                stack += [c, a, b]
-            case other:
-                raise EvaluationError(f"not an expression: {other!r}")
+    out.update(n.name for n in subexpressions(e) if isinstance(n, Var) and not n.primed)
+
+
+def _reads(game: Game) -> dict[Section, set[str]]:
+    """Per section of ρe, ρs, Ji and Gj, the variables whose current value it mentions."""
+    out: dict[Section, set[str]] = {}
+    for section in (Section.ENV_SAFETY, Section.SYS_SAFETY, Section.ENV_LIVENESS,
+                    Section.SYS_LIVENESS):
+        read = out[section] = set()
+        for c in game.section(section):
+            _current_reads(c.formula, read)
+    return out
+
+
+def _unread(game: Game, reads: dict[Section, set[str]]) -> tuple[str, ...]:
+    read = set().union(*reads.values())
+    return tuple(v.name for v in game.env_vars if v.name not in read)
 
 
 def unread_inputs(game: Game) -> tuple[str, ...]:
     """The game's transient inputs: the environment variables whose current value no formula of
     ρe, ρs, Ji or Gj mentions (θe and θs may), in the game's order."""
-    read: set[str] = set()
-    for section in (Section.ENV_SAFETY, Section.SYS_SAFETY, Section.ENV_LIVENESS,
-                    Section.SYS_LIVENESS):
-        for c in game.section(section):
-            _current_reads(c.formula, read)
-    return tuple(v.name for v in game.env_vars if v.name not in read)
+    return _unread(game, _reads(game))
 
 
 def conjunct_name(section: Section, k: int, c: Conjunct) -> str:
@@ -120,9 +109,10 @@ class _Certifier:
     def __init__(self, game: Game, machine: Machine, init: InitSemantics) -> None:
         self.game, self.m, self.init = game, machine, init
         formulas = [c.formula for _, _, c in game.conjuncts()]
-        self.table = SymbolTable(game.variables, formulas)
         try:
-            self.transient = unread_inputs(game)
+            self.table = SymbolTable(game.variables, formulas)
+            self.reads = _reads(game)
+            self.transient = _unread(game, self.reads)
         except EvaluationError as err:
             raise CertificationError(Diagnostic.error(
                 f"cannot certify '{game.name}': {err}")) from None
@@ -315,9 +305,7 @@ class _Certifier:
         # the allowed inputs of a node depend on the current values of the variables ρe reads
         # (a superset of its support): a node's *key*; ρe restricted to a key in two steps, by
         # the system's variables (few distinct robot states, cached), then by the environment's
-        read: set[str] = set()
-        for c in self.game.env_safety:
-            _current_reads(c.formula, read)
+        read = self.reads[Section.ENV_SAFETY]
         sys_vars = [(p, v.name) for p, v in enumerate(self.m.variables)
                     if v.name in read and v.owner == "sys"]
         env_vars = [(p, v.name) for p, v in enumerate(self.m.variables)

@@ -33,7 +33,6 @@ from stride.compiler.ir import (
     Var,
     Variable,
     Xor,
-    walk,
 )
 
 Array = npt.NDArray[Any]
@@ -45,6 +44,51 @@ class EvaluationError(Exception):
     """An expression the evaluator cannot give a meaning (an IR the front end should refuse)."""
 
 
+_PAIRS = frozenset({Implies, Iff, Xor, Compare, Add, Sub})
+
+
+def children(e: Expr) -> tuple[Expr, ...]:
+    """The operands of ``e`` (:class:`EvaluationError` for what is no expression)."""
+    t = type(e)
+    if t is Const or t is Var:
+        return ()
+    if t is And or t is Or:
+        return e.args  # type: ignore[union-attr]
+    if t in _PAIRS:
+        return (e.lhs, e.rhs)  # type: ignore[union-attr]
+    if t is Not:
+        return (e.arg,)  # type: ignore[union-attr]
+    if t is Ite:
+        return (e.cond, e.then, e.orelse)  # type: ignore[union-attr]
+    match e:  # subclasses
+        case Const() | Var():
+            return ()
+        case Not(a):
+            return (a,)
+        case And(args) | Or(args):
+            return args
+        case Implies(a, b) | Iff(a, b) | Xor(a, b) | Compare(_, a, b) | Add(a, b) | Sub(a, b):
+            return (a, b)
+        case Ite(c, a, b):
+            return (c, a, b)
+    raise EvaluationError(f"not an expression: {e!r}")
+
+
+def subexpressions(e: Expr) -> list[Expr]:
+    """``e`` and its subexpressions, each object once."""
+    seen: set[int] = set()
+    out: list[Expr] = []
+    stack = [e]
+    while stack:
+        n = stack.pop()
+        if id(n) in seen:
+            continue
+        seen.add(id(n))
+        out.append(n)
+        stack.extend(children(n))
+    return out
+
+
 class SymbolTable:
     """Enumeration symbols of all domains and formulas, numbered in sorted order."""
 
@@ -54,7 +98,7 @@ class SymbolTable:
             if isinstance(v.domain, EnumDomain):
                 names.update(v.domain.symbols)
         for f in formulas:
-            names.update(n.value for n in walk(f) if isinstance(n, Const)
+            names.update(n.value for n in subexpressions(f) if isinstance(n, Const)
                          and isinstance(n.value, str))
         self.ids = {s: k for k, s in enumerate(sorted(names))}
         self.by_name = {v.name: v for v in variables}
@@ -200,20 +244,12 @@ def current_only(e: Expr, memo: dict[int, bool]) -> bool:
     found = memo.get(id(e))
     if found is not None:
         return found
-    match e:
-        case Var(_, primed):
-            found = not primed
-        case Const():
-            found = True
-        case Not(a):
-            found = current_only(a, memo)
-        case And(args) | Or(args):
-            found = all([current_only(a, memo) for a in args])
-        case Implies(a, b) | Iff(a, b) | Xor(a, b) | Compare(_, a, b) | Add(a, b) | Sub(a, b):
-            found = current_only(a, memo) & current_only(b, memo)
-        case Ite(c, a, b):
-            found = current_only(c, memo) & current_only(a, memo) & current_only(b, memo)
-        case _:
+    if isinstance(e, Var):
+        found = not e.primed
+    else:
+        try:
+            found = all([current_only(a, memo) for a in children(e)])
+        except EvaluationError:
             found = False  # the evaluator reports what it cannot evaluate
     memo[id(e)] = found
     return found

@@ -13,7 +13,7 @@ import operator
 from collections.abc import Callable, Sequence
 
 from stride.compiler.bdd import Function, Manager, make_manager
-from stride.compiler.certify.evaluate import EvaluationError, SymbolTable
+from stride.compiler.certify.evaluate import EvaluationError, SymbolTable, children
 from stride.compiler.ir import (
     Add,
     And,
@@ -125,23 +125,21 @@ class Encoding:
         if found is not None:
             return found
         key: tuple[object, ...]
-        match e:
-            case Const(value):
-                key = ("const", type(value).__name__, value)
-            case Var(name, primed):
-                key = ("var", name, primed)
-            case Not(a):
-                key = ("not", self.shape(a, seen))
-            case And(args) | Or(args):
-                key = (type(e).__name__, *[self.shape(a, seen) for a in args])
-            case Implies(a, b) | Iff(a, b) | Xor(a, b) | Add(a, b) | Sub(a, b):
-                key = (type(e).__name__, self.shape(a, seen), self.shape(b, seen))
-            case Compare(op, a, b):
-                key = ("compare", op, self.shape(a, seen), self.shape(b, seen))
-            case Ite(c, a, b):
-                key = ("ite", self.shape(c, seen), self.shape(a, seen), self.shape(b, seen))
-            case _:
+        t = type(e)
+        if t is Const:
+            key = ("const", type(e.value).__name__, e.value)  # type: ignore[union-attr]
+        elif t is Var:
+            key = ("var", e.name, e.primed)  # type: ignore[union-attr]
+        else:
+            try:
+                operands = children(e)
+            except EvaluationError:
+                operands = None
+            if operands is None or isinstance(e, (Const, Var)):
                 key = ("object", id(e))  # form and term say what is wrong with it
+            else:
+                key = (t, e.op if isinstance(e, Compare) else "",
+                       *[self.shape(a, seen) for a in operands])
         found = self._shapes.setdefault(key, len(self._shapes))
         seen[id(e)] = found
         return found
