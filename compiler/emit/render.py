@@ -50,9 +50,14 @@ TABLE_ROW = 16
 def table_rows(values: Sequence[int]) -> str:
     """A table's numbers, :data:`TABLE_ROW` a line, each line indented and ending in a comma
     and a newline (nothing for an empty table)."""
-    text = list(map(str, values))
-    return "".join(f"    {', '.join(text[k:k + TABLE_ROW])},\n"
-                   for k in range(0, len(text), TABLE_ROW))
+    full = len(values) // TABLE_ROW * TABLE_ROW
+    text = (_ROW * (full // TABLE_ROW)).format(*values[:full])
+    if full < len(values):
+        text += f"    {', '.join(map(str, values[full:]))},\n"
+    return text
+
+
+_ROW = "    " + ", ".join(["{}"] * TABLE_ROW) + ",\n"
 
 
 @cache
@@ -216,6 +221,20 @@ def metadata(t: Tables, prov: Provenance, annotate: bool = True) -> dict[str, An
     return out
 
 
+class _Bits(dict[object, str]):
+    """A variable's state bits (offset binary, lowest bit first) per value, as printed in the
+    JSON file (computed on first sight)."""
+
+    def __init__(self, v: VarCodec) -> None:
+        super().__init__()
+        self.v = v
+
+    def __missing__(self, value: object) -> str:
+        code = self.v.code(value)  # type: ignore[arg-type]
+        found = self[value] = ", ".join(str((code >> b) & 1) for b in range(self.v.bits))
+        return found
+
+
 def json_context(t: Tables, m: Machine, prov: Provenance, annotate: bool = True) -> Context:
     bit_names: list[str] = []
     for v in t.variables:
@@ -225,29 +244,24 @@ def json_context(t: Tables, m: Machine, prov: Provenance, annotate: bool = True)
         hi = v.hi if v.kind == "int" else v.size - 1
         bit_names.append(f"{v.name}@0.{v.lo}.{hi}")
         bit_names += [f"{v.name}@{b}" for b in range(1, v.bits)]
-    lines: list[str] = []
+    num_nodes = len(m.values)
+    columns = (list(zip(*m.values, strict=True)) if num_nodes
+               else [() for _ in t.variables])
+    per_var = [list(map(_Bits(v).__getitem__, col))
+               for v, col in zip(t.variables, columns, strict=True)]
+    states = list(map(", ".join, zip(*per_var, strict=True))) if per_var else [""] * num_nodes
+    targets = list(map(str, t.edge_target))
+    start = t.edge_start
+    lines = [f'"{n}": {{"rank": {rank}, "state": [{state}], '
+             f'"trans": [{", ".join(targets[start[n]:start[n + 1]])}]}}'
+             for n, (rank, state) in enumerate(zip(t.goal, states, strict=True))]
     """One line per node: its id, rank, state bits and successors, as JSON."""
-    bits_of: list[dict[object, str]] = [{} for _ in t.variables]
-    """Per variable, the bits of each value met (offset binary, lowest bit first), printed."""
-    edge_start, edge_target = t.edge_start, t.edge_target
-    for n, vals in enumerate(m.values):
-        state: list[str] = []
-        for v, known, val in zip(t.variables, bits_of, vals, strict=True):
-            found = known.get(val)
-            if found is None:
-                code = v.code(val)
-                found = known[val] = ", ".join(str((code >> b) & 1) for b in range(v.bits))
-            state.append(found)
-        trans = ", ".join(map(str, edge_target[edge_start[n]:edge_start[n + 1]]))
-        lines.append(f'"{n}": {{"rank": {t.goal[n]}, "state": [{", ".join(state)}], '
-                     f'"trans": [{trans}]}}')
     meta = json.dumps(metadata(t, prov, annotate), sort_keys=True, ensure_ascii=False)
     return {
         "slugs_version": f"stride {stride.__version__}",
         "bit_names": bit_names,
         "metadata": meta,
-        "nodes": "".join(line + ",\n" for line in lines[:-1]) + (
-            lines[-1] + "\n" if lines else ""),
+        "nodes": ",\n".join(lines) + "\n" if lines else "",
     }
 
 
