@@ -9,10 +9,13 @@ Checks, in order (each failure is a compiler bug, reported with a counterexample
    has two edges for one input;
 2. initial nodes satisfy θe ∧ θs, and there is one for every environment valuation with
    ∃s. θe (forall-exists semantics) or every state satisfying θe ∧ θs (robotics);
-3. every edge keeps ρe and ρs (vectorised evaluation over all edges);
+3. every edge keeps ρe and ρs (vectorised evaluation over all edges, grouped by source node:
+   a subformula that reads no next value — the guards of case-by-case rules — is evaluated
+   once per node, and its edges' other operands only where it leaves them undecided);
 4. every reachable node answers every input ρe allows: the number of valid next inputs that ρe
-   allows at the node's state (a BDD count in the certifier's own encoding) equals its number
-   of edges — with 1 and 3 this means the edge labels are exactly the allowed inputs;
+   allows at the node's state (a BDD count in the certifier's own encoding, once per distinct
+   value of the variables ρe reads) equals its number of edges — with 1 and 3 this means the
+   edge labels are exactly the allowed inputs;
 5. liveness: for each Gj, drop the edges satisfying Gj; no non-trivial strongly connected
    component of the reachable rest may contain, for every Ji, an edge satisfying Ji.
 
