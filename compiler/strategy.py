@@ -90,6 +90,17 @@ class _Input:
     """The label's sort key (edges are sorted by label)."""
 
 
+@dataclass(frozen=True, eq=False)
+class _Inputs:
+    """The inputs a node's state allows, least first, and how its edges list them."""
+
+    inputs: list[_Input]
+    by_label: list[int]
+    """Positions in ``inputs`` sorted by label (a node's edges are in label order)."""
+    labels: tuple[tuple[Value, ...], ...]
+    """The inputs' labels in label order."""
+
+
 _Successor = tuple[tuple[bool, ...], tuple[tuple[bool, ...], int], int]
 """A successor: its state's bits, its key (masked bits, goal) and its goal."""
 
@@ -134,11 +145,21 @@ class Extractor:
         entry_bound: list[list[frozenset[int]]] = [[] for _ in sym.sys_live]
         """Per entry, current bits its target may mention: (Gj ∧ Z′) ∨ Y′ ∨ (¬Ji ∧ X′) mentions
         no current bit outside Gj and Ji (checked below before it is relied on)."""
+        support_memo: dict[tuple[str, int], frozenset[int]] = {}
+
+        def supports(side: str, k: int) -> frozenset[int]:
+            """The support of Gk (``side`` "sys") or Jk ("env"), computed once."""
+            found = support_memo.get((side, k))
+            if found is None:
+                live = sym.sys_live if side == "sys" else sym.env_live
+                found = support_memo[(side, k)] = self.mgr.support(live[k])
+            return found
+
         for e in solution.entries:
             self.entries[e.goal].append((e.states, e.target))
-            bound = self.mgr.support(sym.sys_live[e.goal])
+            bound = supports("sys", e.goal)
             if e.assumption >= 0:
-                bound |= self.mgr.support(sym.env_live[e.assumption])
+                bound |= supports("env", e.assumption)
             entry_bound[e.goal].append(bound)
         self.covers: list[list[Function]] = []
         """Per goal, the union of the states of its first 1, 2, … entries."""
@@ -176,6 +197,11 @@ class Extractor:
         """Per function key, the environment bits its second cofactor is keyed by."""
         self._second: dict[tuple[object, tuple[bool, ...], tuple[bool, ...]], Function] = {}
         """Cofactors by the whole state, for the keys whose functions mention few bits."""
+        self._by_env: dict[tuple[Function, Function], Function] = {}
+        """The other functions' second cofactors, per first cofactor and χ of the env bits:
+        first cofactors repeat (the prefix unions of a goal's entries at the nodes' robot
+        states: 391 distinct at 82,640 lookups on the joint belief game), and with them
+        whole cofactors (45 % of the lookups there)."""
         keyed = [(("env", k), p) for k, p in enumerate(sym.env_trans.parts)]
         keyed += [(("sys", k), p) for k, p in enumerate(sym.sys_trans.parts)]
         keyed += [(("reach", j), r) for j, r in enumerate(self.reach)]
@@ -190,7 +216,11 @@ class Extractor:
                     self._key_by(("entry", j, k), bound, second=True)
         self._walk = self.mgr.assignment_walk(self.env_next_bits)
         """The allowed inputs' walk, shared by all nodes (their ρe cofactors share nodes)."""
-        self._input_memo: dict[Function, list[_Input]] = {}
+        self._input_memo: dict[Function, _Inputs] = {}
+        self._and_memo: dict[tuple[Function, Function], Function] = {}
+        self._env_cubes: dict[tuple[bool, ...], Function] = {}
+        """χ of the env current bits per their values (few distinct, 1,923 for 24,998 nodes on
+        the two-obstacle joint belief game)."""
         self._pick_memo: dict[Function, tuple[bool, ...]] = {}
         self._answer_memo: dict[tuple[Function, Function, int], dict[_Input, _Successor]] = {}
         """Per (options, towards, goal), the successor each input is answered with.  Nodes
@@ -241,7 +271,7 @@ class Extractor:
             self._second_get[key] = _getter([self._cur_position[b] for b in bits])
             self._second_varset[key] = self.mgr.varset(bits)
 
-    def _inputs(self, allowed: Function) -> list[_Input]:
+    def _inputs(self, allowed: Function) -> _Inputs:
         """``enumerate_assignments(allowed, env′ bits)``, the same inputs in the same
         least-first order, by the manager's walk of the function's nodes
         (:meth:`~stride.compiler.bdd.protocol.Manager.assignment_walk`: no BDD operation, and
@@ -249,7 +279,9 @@ class Extractor:
         nodes whose states allow the same inputs share the work."""
         found = self._input_memo.get(allowed)
         if found is None:
-            found = [self._input(values) for values in self._walk(allowed)]
+            inputs = [self._input(values) for values in self._walk(allowed)]
+            by_label = sorted(range(len(inputs)), key=lambda k: inputs[k].order)
+            found = _Inputs(inputs, by_label, tuple(inputs[k].label for k in by_label))
             self._input_memo[allowed] = found
         return found
 
@@ -326,7 +358,8 @@ class Extractor:
         ``key`` and the values of the bits ``f`` mentions, which few distinct robot states
         share), then by the environment's (the node's cube ``chi_env``; cached too for the
         functions that mention few environment bits, and skipped for those that mention
-        none).  Equal to the cofactor by the whole state's cube at once."""
+        none; the other functions' second cofactors per first cofactor and ``chi_env``).
+        Equal to the cofactor by the whole state's cube at once."""
         values = self._first_get.get(key, self._all_sys_get)(state)
         env_get = self._second_get.get(key)
         if env_get is not None:
@@ -341,7 +374,11 @@ class Extractor:
                                     self._first_varset.get(key, self.sys_cur_varset))
             self._first[(key, values)] = g
         if env_get is None:
-            return self.mgr.and_exists(g, chi_env, self.env_cur_varset)
+            found = self._by_env.get((g, chi_env))
+            if found is None:
+                found = self._by_env[(g, chi_env)] = self.mgr.and_exists(g, chi_env,
+                                                                         self.env_cur_varset)
+            return found
         # f mentions no environment bit but those it is keyed by (none: no second step)
         if len(env_values) == len(self.env_cur_bits):
             out = self.mgr.and_exists(g, chi_env, self.env_cur_varset)
@@ -394,19 +431,30 @@ class Extractor:
         allows and those that reach Gj ∧ Z′ (over e′ and s′), all cofactored by the state
         (:meth:`_at`), so that one input's answer is a cofactor by the input alone.  The
         node's strategy entry is left in ``self.entry_found`` (``hint``: see :meth:`_entry`)."""
-        mgr = self.mgr
-        chi_env = self._state_cube(self.env_cur_bits, state[:len(self.env_cur_bits)])
+        mgr, conj = self.mgr, self._and
+        env_values = state[:len(self.env_cur_bits)]
+        chi_env = self._env_cubes.get(env_values)
+        if chi_env is None:
+            chi_env = self._env_cubes[env_values] = self._state_cube(self.env_cur_bits,
+                                                                     env_values)
         allowed = mgr.true
         for k, part in enumerate(self.sym.env_trans.parts):
-            allowed = allowed & self._at(("env", k), part, state, chi_env)
+            allowed = conj(allowed, self._at(("env", k), part, state, chi_env))
         if allowed == mgr.false:  # no input, so nothing to answer
             return allowed, allowed, allowed
         entry = self.entry_found = self._entry(goal, state, chi_env, hint)
         options = self._at(("entry", goal, entry), self.entries[goal][entry][1], state, chi_env)
         for k, part in enumerate(self.sym.sys_trans.parts):
-            options = options & self._at(("sys", k), part, state, chi_env)
-        return allowed, options, options & self._at(("reach", goal), self.reach[goal], state,
-                                                    chi_env)
+            options = conj(options, self._at(("sys", k), part, state, chi_env))
+        return allowed, options, conj(options, self._at(("reach", goal), self.reach[goal],
+                                                        state, chi_env))
+
+    def _and(self, f: Function, g: Function) -> Function:
+        """f ∧ g, memoised: nodes share few distinct cofactors, so their conjunctions repeat."""
+        found = self._and_memo.get((f, g))
+        if found is None:
+            found = self._and_memo[(f, g)] = f & g
+        return found
 
     def _pick(self, f: Function) -> tuple[bool, ...]:
         """``pick(f, s′ bits)`` as values in that order, memoised by the function (answers
@@ -433,8 +481,10 @@ class Extractor:
         """The system's answer to ``inp`` (values of the s′ bits) and the next memory, as the
         successor's bits, its key and the goal it pursues."""
         mgr = self.mgr
-        # towards ⊆ options, so a preferred move settles the answer without ``here``
-        preferred = mgr.and_exists(towards, inp.cube, self.env_next_varset)
+        # towards ⊆ options, so a preferred move settles the answer without ``here``; most
+        # nodes have none (towards is ⊥: 252 of the 254 pairs on the joint belief game)
+        preferred = (mgr.false if towards == mgr.false
+                     else mgr.and_exists(towards, inp.cube, self.env_next_varset))
         if preferred != mgr.false:
             answer, reached = self._pick(preferred), True
         else:
@@ -470,7 +520,10 @@ class Extractor:
         index: dict[tuple[tuple[bool, ...], int], int] = {}
         states: list[tuple[bool, ...]] = []
         goals: list[int] = []
-        edges: list[list[tuple[_Input, int]]] = []
+        allows: list[_Inputs | None] = []
+        """Per node, its inputs (``None`` until it is expanded)."""
+        successors: list[list[int]] = []
+        """Per node, the successor of each of its inputs, in the order of ``allows``."""
         hints: list[int | None] = []
         """Per node, the strategy entry to try first: its first parent's, when the parent
         pursued the same goal (a search hint only, see :meth:`_entry`)."""
@@ -481,7 +534,8 @@ class Extractor:
             states.append(bits)
             goals.append(goal)
             hints.append(hint)
-            edges.append([])
+            allows.append(None)
+            successors.append([])
             queue.append(n)
             if limit is not None and n >= limit:
                 raise StrideError(Diagnostic.error(
@@ -503,9 +557,10 @@ class Extractor:
             goal = goals[n]
             allowed, options, towards = self._moves(states[n], goal, hints[n])
             hint = self.entry_found
-            out = edges[n]
+            out = successors[n]
             table = self._answers(options, towards, goal)
-            for inp in self._inputs(allowed):
+            inputs = allows[n] = self._inputs(allowed)
+            for inp in inputs.inputs:
                 found = table.get(inp)
                 if found is None:
                     found = table[inp] = self._answer(options, towards, goal, inp)
@@ -513,7 +568,7 @@ class Extractor:
                 succ = index.get(key)
                 if succ is None:
                     succ = index[key] = new(bits, new_goal, hint if new_goal == goal else None)
-                out.append((inp, succ))
+                out.append(succ)
             done += 1
             if progress and done % 2000 == 0:
                 progress(f"strategy extraction: {done} nodes expanded, {len(queue)} queued")
@@ -523,8 +578,8 @@ class Extractor:
             outputs=tuple(self.sys_names),
             values=self._decode_states(cur_bits, states),
             goal=tuple(goals),
-            edges=tuple(tuple((inp.label, succ) for inp, succ in
-                              sorted(e, key=lambda x: x[0].order)) for e in edges),
+            edges=tuple(_edges(allow, succs) for allow, succs in zip(allows, successors,
+                                                                    strict=True)),
             initial=tuple(initial),
             transient=self.transient,
         )
@@ -577,27 +632,30 @@ def minimise(machine: Machine) -> Machine:
     first node's valuation); an initial node merges only with initial nodes of its whole
     valuation (so it keeps it; at most one node more per initial node than merging it up to the
     transient inputs too)."""
-    block: dict[int, int] = {}
+    nodes = range(machine.num_nodes)
     ids: dict[object, int] = {}
     if machine.transient:
         initial = set(machine.initial)
         keep = [k for k, v in enumerate(machine.variables) if v.name not in machine.transient]
-        for n in range(machine.num_nodes):
-            vals = machine.values[n]
-            key = (tuple(vals[k] for k in keep), vals if n in initial else None)
-            block[n] = ids.setdefault(key, len(ids))
+        block = [ids.setdefault((tuple(vals[k] for k in keep), vals if n in initial else None),
+                                len(ids)) for n, vals in enumerate(machine.values)]
     else:
-        for n in range(machine.num_nodes):
-            block[n] = ids.setdefault(machine.values[n], len(ids))
+        block = [ids.setdefault(vals, len(ids)) for vals in machine.values]
+    count = len(ids)
+    # a node's signature is its block, its labels (one id per distinct label sequence) and its
+    # successors' blocks: as fine a partition as (block, ((label, successor's block), ...))
+    labels: dict[tuple[tuple[Value, ...], ...], int] = {}
+    label_ids = [labels.setdefault(tuple(lbl for lbl, _ in e), len(labels))
+                 for e in machine.edges]
+    succs = [tuple(s for _, s in e) for e in machine.edges]
     while True:
         ids = {}
-        new_block: dict[int, int] = {}
-        for n in range(machine.num_nodes):
-            sig = (block[n], tuple((lbl, block[s]) for lbl, s in machine.edges[n]))
-            new_block[n] = ids.setdefault(sig, len(ids))
-        if len(ids) == len(set(block.values())):
+        at = block.__getitem__
+        new_block = [ids.setdefault((block[n], label_ids[n], tuple(map(at, succs[n]))), len(ids))
+                     for n in nodes]
+        if len(ids) == count:
             break
-        block = new_block
+        block, count = new_block, len(ids)
     # renumber blocks in order of their first node, so output stays deterministic
     order: dict[int, int] = {}
     for n in range(machine.num_nodes):
@@ -621,6 +679,14 @@ def minimise(machine: Machine) -> Machine:
         initial=tuple(dict.fromkeys(order[block[n]] for n in machine.initial)),
         transient=machine.transient,
     )
+
+
+def _edges(allow: _Inputs | None, successors: list[int]
+           ) -> tuple[tuple[tuple[Value, ...], int], ...]:
+    """A node's edges (label, successor) in label order."""
+    if allow is None:
+        return ()
+    return tuple(zip(allow.labels, [successors[k] for k in allow.by_label], strict=True))
 
 
 def _getter(positions: list[int]) -> Callable[[tuple[bool, ...]], tuple[bool, ...]]:
