@@ -86,12 +86,14 @@ def test_masked_evaluation_agrees_with_interpreter(f: ir.Expr, seed: int, rows: 
 
 
 @settings(max_examples=300, deadline=None)
-@given(formulas(), st.integers(0, 2**31 - 1), st.lists(st.integers(0, 5), min_size=1, max_size=12))
-def test_grouped_evaluation_agrees_with_interpreter(f: ir.Expr, seed: int,
+@given(st.lists(formulas(), min_size=1, max_size=3), st.integers(0, 2**31 - 1),
+       st.lists(st.integers(0, 5), min_size=1, max_size=12))
+def test_grouped_evaluation_agrees_with_interpreter(fs: list[ir.Expr], seed: int,
                                                     sizes: list[int]) -> None:
     """Rows grouped by their current values (a machine's edges by source node, some nodes
-    without edges): the per-group evaluation of the subformulas that read no next value gives
-    every row the interpreter's answer."""
+    without edges): the per-group evaluation of the subformulas that read no next value —
+    shared by shape among the formulas evaluated in turn with one grouping — gives every row
+    the interpreter's answer."""
     rng = np.random.default_rng(seed)
     hi = {"p": 1, "q": 1, "n": 3, "m": 3}
     groups = len(sizes)
@@ -101,12 +103,33 @@ def test_grouped_evaluation_agrees_with_interpreter(f: ir.Expr, seed: int,
     of_row = np.repeat(np.arange(groups), sizes)
     cur = {k: v[of_row] for k, v in node_cur.items()}
     nxt = {k: rng.integers(0, h + 1, rows).astype(np.int64) for k, h in hi.items()}
-    got = evaluate(f, SymbolTable(VARS, [f]), cur, nxt, rows, Grouping(node_cur, start))
-    assert got.shape == (rows,)
-    for r in range(rows):
-        want = interpret(f, {k: int(v[r]) for k, v in cur.items()},
-                         {k: int(v[r]) for k, v in nxt.items()})
-        assert bool(got[r]) == bool(want), (r, f)
+    grouping = Grouping(node_cur, start)
+    table = SymbolTable(VARS, fs)
+    for f in [*fs, fs[0]]:
+        got = evaluate(f, table, cur, nxt, rows, grouping)
+        assert got.shape == (rows,)
+        for r in range(rows):
+            want = interpret(f, {k: int(v[r]) for k, v in cur.items()},
+                             {k: int(v[r]) for k, v in nxt.items()})
+            assert bool(got[r]) == bool(want), (r, f)
+
+
+def test_a_grouping_forgets_its_values_for_another_symbol_table() -> None:
+    """Per-group values are kept for the symbol table they were computed with: enumeration
+    symbols are numbered per table."""
+    colour = ir.Variable("c", ir.EnumDomain(("red", "blue")), "env")
+    red = ir.Compare("=", ir.Var("c"), ir.Const("red"))
+    node_cur = {"c": np.asarray([0, 1], dtype=np.int64)}
+    grouping = Grouping(node_cur, np.asarray([0, 1, 2], dtype=np.int64))
+    cur = node_cur
+    first = SymbolTable([colour])  # blue = 0, red = 1
+    assert evaluate(red, first, cur, {}, 2, grouping).tolist() == [False, True]
+    second = SymbolTable([colour], [ir.Const("amber")])  # amber = 0, blue = 1, red = 2
+    cur2 = {"c": np.asarray([2, 1], dtype=np.int64)}
+    grouping2 = Grouping(cur2, np.asarray([0, 1, 2], dtype=np.int64))
+    assert evaluate(red, second, cur2, {}, 2, grouping2).tolist() == [True, False]
+    grouping.cur = cur2  # the same grouping, new numbers: its memo must not answer
+    assert evaluate(red, second, cur2, {}, 2, grouping).tolist() == [True, False]
 
 
 def test_grouping_must_cover_the_rows() -> None:

@@ -14,6 +14,12 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
+from stride.compiler.certify.expressions import (
+    EvaluationError,
+    Shapes,
+    children,
+    subexpressions,
+)
 from stride.compiler.ir import (
     Add,
     And,
@@ -35,58 +41,12 @@ from stride.compiler.ir import (
     Xor,
 )
 
+__all__ = ["EvaluationError", "Grouping", "SymbolTable", "children", "evaluate",
+           "subexpressions"]
+
 Array = npt.NDArray[Any]
 """An int64 or bool array (formulas give bool arrays)."""
 Columns = Mapping[str, npt.NDArray[np.int64]]
-
-
-class EvaluationError(Exception):
-    """An expression the evaluator cannot give a meaning (an IR the front end should refuse)."""
-
-
-_PAIRS = frozenset({Implies, Iff, Xor, Compare, Add, Sub})
-
-
-def children(e: Expr) -> tuple[Expr, ...]:
-    """The operands of ``e`` (:class:`EvaluationError` for what is no expression)."""
-    t = type(e)
-    if t is Const or t is Var:
-        return ()
-    if t is And or t is Or:
-        return e.args  # type: ignore[union-attr]
-    if t in _PAIRS:
-        return (e.lhs, e.rhs)  # type: ignore[union-attr]
-    if t is Not:
-        return (e.arg,)  # type: ignore[union-attr]
-    if t is Ite:
-        return (e.cond, e.then, e.orelse)  # type: ignore[union-attr]
-    match e:  # subclasses
-        case Const() | Var():
-            return ()
-        case Not(a):
-            return (a,)
-        case And(args) | Or(args):
-            return args
-        case Implies(a, b) | Iff(a, b) | Xor(a, b) | Compare(_, a, b) | Add(a, b) | Sub(a, b):
-            return (a, b)
-        case Ite(c, a, b):
-            return (c, a, b)
-    raise EvaluationError(f"not an expression: {e!r}")
-
-
-def subexpressions(e: Expr) -> list[Expr]:
-    """``e`` and its subexpressions, each object once."""
-    seen: set[int] = set()
-    out: list[Expr] = []
-    stack = [e]
-    while stack:
-        n = stack.pop()
-        if id(n) in seen:
-            continue
-        seen.add(id(n))
-        out.append(n)
-        stack.extend(children(n))
-    return out
 
 
 class SymbolTable:
@@ -182,13 +142,19 @@ class Grouping:
     """Rows that come in groups sharing their current values: the rows of group ``g`` are
     ``start[g] .. start[g+1]`` (so rows are sorted by group) and ``cur`` holds each variable's
     current value per group — a machine's edges grouped by their source node.  A subformula
-    that reads no next value is then evaluated once per group instead of once per row."""
+    that reads no next value is then evaluated once per group instead of once per row, and
+    once per shape (:class:`~.expressions.Shapes`) for all evaluations with this grouping."""
 
     def __init__(self, cur: Columns, start: npt.NDArray[np.int64]) -> None:
         self.cur = cur
         self.start = np.asarray(start, dtype=np.int64)
         self.size = len(self.start) - 1
         self._of_row: npt.NDArray[np.intp] | None = None
+        self.shapes = Shapes()
+        self.memo: dict[int, Array] = {}
+        """Per shape, its value in every group (never written into)."""
+        self.table: SymbolTable | None = None
+        """The symbol table of those values."""
 
     def of_row(self) -> npt.NDArray[np.intp]:
         """The group of every row."""
@@ -221,6 +187,10 @@ class _Rows:
         self.grouping = grouping
         self.groups = (None if grouping is None else
                        _Rows(grouping.cur, {}, grouping.size))
+        self.shared: Grouping | None = None
+        """The grouping whose groups these rows are (its memo is theirs)."""
+        if self.groups is not None:
+            self.groups.shared = grouping
 
     def column(self, name: str, primed: bool) -> Array:
         key = (name, primed)
@@ -239,22 +209,6 @@ class _Rows:
         return _Rows(self.cur, self.nxt, 0, index)
 
 
-def current_only(e: Expr, memo: dict[int, bool]) -> bool:
-    """``e`` reads no next value (``memo`` remembers every visited subexpression's answer)."""
-    found = memo.get(id(e))
-    if found is not None:
-        return found
-    if isinstance(e, Var):
-        found = not e.primed
-    else:
-        try:
-            found = all([current_only(a, memo) for a in children(e)])
-        except EvaluationError:
-            found = False  # the evaluator reports what it cannot evaluate
-    memo[id(e)] = found
-    return found
-
-
 def evaluate(e: Expr, table: SymbolTable, cur: Columns, nxt: Columns, length: int,
              grouping: Grouping | None = None) -> Array:
     """``e`` over ``length`` valuations; booleans come back as bool arrays.
@@ -268,17 +222,31 @@ def evaluate(e: Expr, table: SymbolTable, cur: Columns, nxt: Columns, length: in
     evaluated once per group, and the operands of ``∧`` and ``∨`` that read none (the guard
     of ``→``) decide whole groups first: the other operands see only the rows of the groups
     they leave undecided."""
-    if grouping is not None and int(grouping.start[-1]) != length:
-        raise ValueError(f"a grouping of {int(grouping.start[-1])} rows for {length} rows")
-    cur_only: dict[int, bool] = {}
+    if grouping is not None:
+        if int(grouping.start[-1]) != length:
+            raise ValueError(f"a grouping of {int(grouping.start[-1])} rows for {length} rows")
+        if grouping.table is not table:
+            grouping.memo.clear()
+            grouping.table = table
+    seen: dict[int, int] = {}
+
+    def current_only(node: Expr) -> bool:
+        """``node`` reads no next value (asked with a grouping only)."""
+        assert grouping is not None
+        return grouping.shapes.current_only[grouping.shapes.number(node, seen)]
 
     def go(node: Expr, rows: _Rows) -> Array:
         key = id(node)
         hit = rows.memo.get(key)
         if hit is not None:
             return hit
-        if (rows.groups is not None and rows.grouping is not None
-                and not isinstance(node, Const) and current_only(node, cur_only)):
+        if rows.shared is not None:
+            shape = rows.shared.shapes.number(node, seen)
+            result = rows.shared.memo.get(shape)
+            if result is None:
+                result = rows.shared.memo[shape] = _eval(node, rows)
+        elif (rows.groups is not None and rows.grouping is not None
+                and not isinstance(node, Const) and current_only(node)):
             result = go(node, rows.groups)
             if result.shape:
                 result = result[rows.grouping.of_row()]
@@ -340,13 +308,13 @@ def evaluate(e: Expr, table: SymbolTable, cur: Columns, nxt: Columns, length: in
                 if not args:
                     return np.asarray(not stop)
                 if rows.groups is not None:
-                    first = [a for a in args if current_only(a, cur_only)]
+                    first = [a for a in args if current_only(a)]
                     if first:
-                        later = [a for a in args if not current_only(a, cur_only)]
+                        later = [a for a in args if not current_only(a)]
                         return by_groups(fold(first, rows.groups, stop), rows, stop,
                                          lambda sub: fold(later, sub, stop))
                 return fold(args, rows, stop)
-            case Implies(a, b) if rows.groups is not None and current_only(a, cur_only):
+            case Implies(a, b) if rows.groups is not None and current_only(a):
                 return by_groups(~_b(go(a, rows.groups)), rows, True, lambda sub: go(b, sub))
             case Implies(a, b):
                 guard = np.broadcast_to(_b(go(a, rows)), (rows.length,))

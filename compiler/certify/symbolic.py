@@ -13,7 +13,8 @@ import operator
 from collections.abc import Callable, Sequence
 
 from stride.compiler.bdd import Function, Manager, make_manager
-from stride.compiler.certify.evaluate import EvaluationError, SymbolTable, children
+from stride.compiler.certify.evaluate import EvaluationError, SymbolTable
+from stride.compiler.certify.expressions import Shapes
 from stride.compiler.ir import (
     Add,
     And,
@@ -71,8 +72,7 @@ class Encoding:
                     for b in range(width)
                 ]
         self._terms: dict[tuple[str, bool], dict[int, Function]] = {}
-        self._shapes: dict[tuple[object, ...], int] = {}
-        """A number per expression shape (structurally equal expressions share it)."""
+        self._shapes = Shapes()
         self._forms: dict[int, Function] = {}
         self._term_maps: dict[int, dict[int, Function]] = {}
         """The BDDs built so far, by shape, kept across :meth:`formula` calls: the
@@ -119,30 +119,8 @@ class Encoding:
         return self._terms[key]
 
     def shape(self, e: Expr, seen: dict[int, int]) -> int:
-        """The number of ``e``'s shape: equal for structurally equal expressions (``seen``
-        maps the objects already numbered to their numbers)."""
-        found = seen.get(id(e))
-        if found is not None:
-            return found
-        key: tuple[object, ...]
-        t = type(e)
-        if t is Const:
-            key = ("const", type(e.value).__name__, e.value)  # type: ignore[union-attr]
-        elif t is Var:
-            key = ("var", e.name, e.primed)  # type: ignore[union-attr]
-        else:
-            try:
-                operands = children(e)
-            except EvaluationError:
-                operands = None
-            if operands is None or isinstance(e, (Const, Var)):
-                key = ("object", id(e))  # form and term say what is wrong with it
-            else:
-                key = (t, e.op if isinstance(e, Compare) else "",
-                       *[self.shape(a, seen) for a in operands])
-        found = self._shapes.setdefault(key, len(self._shapes))
-        seen[id(e)] = found
-        return found
+        """The number of ``e``'s shape (:class:`~.expressions.Shapes`)."""
+        return self._shapes.number(e, seen)
 
     def formula(self, e: Expr) -> Function:
         seen: dict[int, int] = {}
