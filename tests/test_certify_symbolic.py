@@ -71,4 +71,4 @@ def test_equal_shapes_of_different_operators_stay_apart() -> None:
     assert len(set(built)) == len(built)
     # a boolean constant and the integer of the same value differ as well
     assert enc.formula(ir.Compare("=", ir.Var("p"), ir.Const(True))) == enc.formula(ir.Var("p"))
-    assert enc.shape(ir.Const(True), {}) != enc.shape(ir.Const(1), {})
+    assert enc.shape(ir.Const(True)) != enc.shape(ir.Const(1))

@@ -42,9 +42,11 @@ from stride.compiler.certify.evaluate import (
     evaluate,
     subexpressions,
 )
+from stride.compiler.certify.expressions import Shapes
 from stride.compiler.certify.symbolic import Encoding
 from stride.compiler.ir import (
     Conjunct,
+    Const,
     Expr,
     Game,
     InitSemantics,
@@ -81,15 +83,31 @@ def _current_reads(e: Expr, out: set[str]) -> None:
     out.update(n.name for n in subexpressions(e) if isinstance(n, Var) and not n.primed)
 
 
+_READING = (Section.ENV_SAFETY, Section.SYS_SAFETY, Section.ENV_LIVENESS, Section.SYS_LIVENESS)
+"""The sections whose current reads decide the transient inputs."""
+
+
 def _reads(game: Game) -> dict[Section, set[str]]:
     """Per section of ρe, ρs, Ji and Gj, the variables whose current value it mentions."""
     out: dict[Section, set[str]] = {}
-    for section in (Section.ENV_SAFETY, Section.SYS_SAFETY, Section.ENV_LIVENESS,
-                    Section.SYS_LIVENESS):
+    for section in _READING:
         read = out[section] = set()
         for c in game.section(section):
             _current_reads(c.formula, read)
     return out
+
+
+def _scan(game: Game) -> tuple[set[str], dict[Section, set[str]]]:
+    """The string constants of every formula and :func:`_reads`, in one walk."""
+    symbols: set[str] = set()
+    reads: dict[Section, set[str]] = {section: set() for section in _READING}
+    for section, _, c in game.conjuncts():
+        nodes = subexpressions(c.formula)
+        symbols.update(n.value for n in nodes
+                       if isinstance(n, Const) and isinstance(n.value, str))
+        if section in reads:
+            reads[section].update(n.name for n in nodes if isinstance(n, Var) and not n.primed)
+    return symbols, reads
 
 
 def _unread(game: Game, reads: dict[Section, set[str]]) -> tuple[str, ...]:
@@ -111,15 +129,16 @@ def conjunct_name(section: Section, k: int, c: Conjunct) -> str:
 class _Certifier:
     def __init__(self, game: Game, machine: Machine, init: InitSemantics) -> None:
         self.game, self.m, self.init = game, machine, init
-        formulas = [c.formula for _, _, c in game.conjuncts()]
         try:
-            self.table = SymbolTable(game.variables, formulas)
-            self.reads = _reads(game)
+            symbols, self.reads = _scan(game)
+            self.table = SymbolTable(game.variables, symbols=symbols)
             self.transient = _unread(game, self.reads)
         except EvaluationError as err:
             raise CertificationError(Diagnostic.error(
                 f"cannot certify '{game.name}': {err}")) from None
         self.timings: dict[str, float] = {}
+        self.shapes = Shapes()
+        """Expression shapes, shared by the edge evaluation and the symbolic encoding."""
 
     # -- reporting ---------------------------------------------------------------------------
 
@@ -236,7 +255,7 @@ class _Certifier:
                            "the liveness sections reads its current value), so a node's value "
                            "of it must be the input of every edge into the node"])
         self.edge_cur = {k: c[self.src] for k, c in self.cols.items()}
-        self.by_source = Grouping(self.cols, np.asarray(start, dtype=np.int64))
+        self.by_source = Grouping(self.cols, np.asarray(start, dtype=np.int64), self.shapes)
         """The edges grouped by their source node (whose values are their current ones)."""
         self.edge_nxt = {k: label_of.get(k, c[self.dst]) for k, c in self.cols.items()}
         seen, self.parent = graph.reachable(start, dst, list(dict.fromkeys(m.initial)))
@@ -270,7 +289,7 @@ class _Certifier:
                                     f"{conjunct_name(section, k, c)}", c, [n])
         names = [v.name for v in self.game.variables]
         env = [v.name for v in self.game.env_vars]
-        enc = Encoding(self.game.variables, (), self.table)
+        enc = Encoding(self.game.variables, (), self.table, shapes=self.shapes)
         theta_e = enc.formula(conj(c.formula for c in self.game.env_init)) & enc.valid(names, False)
         cur_bits = [b for n in names for b in enc.bits[(n, False)]]
         if self.init is InitSemantics.FORALL_EXISTS:
@@ -301,7 +320,7 @@ class _Certifier:
 
     def complete(self) -> None:
         env = [v.name for v in self.game.env_vars]
-        enc = Encoding(self.game.variables, env, self.table)
+        enc = Encoding(self.game.variables, env, self.table, shapes=self.shapes)
         mgr = enc.mgr
         rho_e = enc.formula(conj(c.formula for c in self.game.env_safety)) & enc.valid(env, True)
         nxt_bits = [b for n in env for b in enc.bits[(n, True)]]

@@ -52,8 +52,11 @@ Columns = Mapping[str, npt.NDArray[np.int64]]
 class SymbolTable:
     """Enumeration symbols of all domains and formulas, numbered in sorted order."""
 
-    def __init__(self, variables: Sequence[Variable], formulas: Iterable[Expr] = ()) -> None:
-        names: set[str] = set()
+    def __init__(self, variables: Sequence[Variable], formulas: Iterable[Expr] = (),
+                 symbols: Iterable[str] = ()) -> None:
+        """The symbols of the variables' enumerations, the formulas' string constants and
+        ``symbols``."""
+        names: set[str] = set(symbols)
         for v in variables:
             if isinstance(v.domain, EnumDomain):
                 names.update(v.domain.symbols)
@@ -145,12 +148,13 @@ class Grouping:
     that reads no next value is then evaluated once per group instead of once per row, and
     once per shape (:class:`~.expressions.Shapes`) for all evaluations with this grouping."""
 
-    def __init__(self, cur: Columns, start: npt.NDArray[np.int64]) -> None:
+    def __init__(self, cur: Columns, start: npt.NDArray[np.int64],
+                 shapes: Shapes | None = None) -> None:
         self.cur = cur
         self.start = np.asarray(start, dtype=np.int64)
         self.size = len(self.start) - 1
         self._of_row: npt.NDArray[np.intp] | None = None
-        self.shapes = Shapes()
+        self.shapes = shapes if shapes is not None else Shapes()
         self.memo: dict[int, Array] = {}
         """Per shape, its value in every group (never written into)."""
         self.table: SymbolTable | None = None
@@ -228,12 +232,10 @@ def evaluate(e: Expr, table: SymbolTable, cur: Columns, nxt: Columns, length: in
         if grouping.table is not table:
             grouping.memo.clear()
             grouping.table = table
-    seen: dict[int, int] = {}
-
     def current_only(node: Expr) -> bool:
         """``node`` reads no next value (asked with a grouping only)."""
         assert grouping is not None
-        return grouping.shapes.current_only[grouping.shapes.number(node, seen)]
+        return grouping.shapes.current_only[grouping.shapes.number(node)]
 
     def go(node: Expr, rows: _Rows) -> Array:
         key = id(node)
@@ -241,7 +243,7 @@ def evaluate(e: Expr, table: SymbolTable, cur: Columns, nxt: Columns, length: in
         if hit is not None:
             return hit
         if rows.shared is not None:
-            shape = rows.shared.shapes.number(node, seen)
+            shape = rows.shared.shapes.number(node)
             result = rows.shared.memo.get(shape)
             if result is None:
                 result = rows.shared.memo[shape] = _eval(node, rows)

@@ -78,20 +78,22 @@ def subexpressions(e: Expr) -> list[Expr]:
 
 
 class Shapes:
-    """Numbers of the shapes met so far (kept for the life of this object)."""
+    """Numbers of the shapes met so far (kept for the life of this object, which keeps the
+    expressions it numbered alive: their ids stay theirs)."""
 
     def __init__(self) -> None:
         self._numbers: dict[tuple[object, ...], int] = {}
         self.current_only: list[bool] = []
         """Per number, whether the shape reads no next value (what is no expression does)."""
+        self._seen: dict[int, int] = {}
+        self._alive: list[Expr] = []
 
     def __len__(self) -> int:
         return len(self._numbers)
 
-    def number(self, e: Expr, seen: dict[int, int]) -> int:
-        """The number of ``e``'s shape.  ``seen`` maps the objects numbered so far to their
-        numbers (the caller's, for as long as those objects live: ids are reused after).
-        What is no expression gets a number of its own."""
+    def number(self, e: Expr) -> int:
+        """The number of ``e``'s shape; what is no expression gets a number of its own."""
+        seen = self._seen
         found = seen.get(id(e))
         if found is not None:
             return found
@@ -112,7 +114,7 @@ class Shapes:
                 key = ("object", len(self._numbers))  # a number of its own
                 current = False
             else:
-                numbers = [self.number(a, seen) for a in operands]
+                numbers = [self.number(a) for a in operands]
                 key = (t, e.op if isinstance(e, Compare) else "", *numbers)
                 flags = self.current_only
                 current = all([flags[k] for k in numbers])
@@ -121,4 +123,5 @@ class Shapes:
             found = self._numbers[key] = len(self._numbers)
             self.current_only.append(current)
         seen[id(e)] = found
+        self._alive.append(e)
         return found

@@ -56,7 +56,7 @@ class Encoding:
     """Bits for the current values of every variable and the next values of ``primed``."""
 
     def __init__(self, variables: Sequence[Variable], primed: Sequence[str], table: SymbolTable,
-                 backend: str = "oxidd") -> None:
+                 backend: str = "oxidd", shapes: Shapes | None = None) -> None:
         self.mgr: Manager = make_manager(backend)
         self.table = table
         self.vars = {v.name: v for v in variables}
@@ -72,7 +72,7 @@ class Encoding:
                     for b in range(width)
                 ]
         self._terms: dict[tuple[str, bool], dict[int, Function]] = {}
-        self._shapes = Shapes()
+        self._shapes = shapes if shapes is not None else Shapes()
         self._forms: dict[int, Function] = {}
         self._term_maps: dict[int, dict[int, Function]] = {}
         """The BDDs built so far, by shape, kept across :meth:`formula` calls: the
@@ -118,12 +118,11 @@ class Encoding:
             }
         return self._terms[key]
 
-    def shape(self, e: Expr, seen: dict[int, int]) -> int:
+    def shape(self, e: Expr) -> int:
         """The number of ``e``'s shape (:class:`~.expressions.Shapes`)."""
-        return self._shapes.number(e, seen)
+        return self._shapes.number(e)
 
     def formula(self, e: Expr) -> Function:
-        seen: dict[int, int] = {}
         memo = self._forms
         tmemo = self._term_maps
         mgr = self.mgr
@@ -141,7 +140,7 @@ class Encoding:
             return True
 
         def term(node: Expr) -> dict[int, Function]:
-            key = self.shape(node, seen)
+            key = self.shape(node)
             if key in tmemo:
                 return tmemo[key]
             result: dict[int, Function]
@@ -176,7 +175,7 @@ class Encoding:
             return result
 
         def form(node: Expr) -> Function:
-            key = self.shape(node, seen)
+            key = self.shape(node)
             if key in memo:
                 return memo[key]
             f: Function
