@@ -135,3 +135,17 @@ def test_a_node_missing_an_input_in_the_middle_of_its_key_group() -> None:
     n = group[-1]
     rejected(with_edges(m, n, list(m.edges[n])[1:]),
              f"does not answer every input ρe allows at node {n}")
+
+
+def test_an_assumption_reading_a_next_output_is_a_diagnostic() -> None:
+    """ρe reading heading′ (here the tautology heading′ = heading′, which every edge keeps) is
+    no formula the certifier's count of allowed inputs can read: a diagnostic naming the
+    variable, not a traceback."""
+    from stride.compiler.ir import Compare, Conjunct, Var
+
+    game, m = mixed()
+    odd = Conjunct(Compare("=", Var("heading", True), Var("heading", True)))
+    bad = replace(game, env_safety=(*game.env_safety, odd))  # type: ignore[attr-defined]
+    with pytest.raises(CertificationError,
+                       match="cannot certify 'mixed': 'heading'' may not be read here"):
+        certify(bad, m)  # type: ignore[arg-type]

@@ -458,7 +458,11 @@ def certify(game: Game, machine: Machine,
     for name, stage in (("shape", c.shape), ("initial", c.initial), ("safety", c.safety),
                         ("complete", c.complete), ("live", c.live)):
         t = time.perf_counter()
-        stage()
+        try:
+            stage()
+        except EvaluationError as err:  # a formula the certifier's encoding cannot read
+            raise CertificationError(Diagnostic.error(
+                f"cannot certify '{game.name}': {err}")) from None
         c.timings[name] = time.perf_counter() - t
     return CertifyReport(machine.num_nodes, machine.num_edges, len(c.reach_nodes),
                          time.perf_counter() - t0, c.timings)
