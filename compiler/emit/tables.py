@@ -29,6 +29,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from itertools import chain
+from operator import itemgetter
 
 import numpy as np
 import numpy.typing as npt
@@ -269,8 +270,8 @@ def build_tables(machine: Machine, name: str) -> Tables:
     counts = np.fromiter(map(len, machine.edges), dtype=np.int64, count=num_nodes)
     total = int(counts.sum())
     pairs = list(chain.from_iterable(machine.edges))
-    labels: tuple[tuple[Value, ...], ...] = tuple(lbl for lbl, _ in pairs)
-    succ = np.fromiter((s for _, s in pairs), dtype=np.int64, count=total)
+    labels: tuple[tuple[Value, ...], ...] = tuple(map(itemgetter(0), pairs))
+    succ = np.fromiter(map(itemgetter(1), pairs), dtype=np.int64, count=total)
     src = np.repeat(np.arange(num_nodes, dtype=np.int64), counts)
     _, first, which = np.unique(np.fromiter(map(id, labels), dtype=np.uint64, count=total),
                                 return_index=True, return_inverse=True)
