@@ -394,9 +394,10 @@ class Extractor:
                hint: int | None = None) -> int:
         """The first strategy entry of ``goal`` whose states include the node's state (the
         least i whose prefix union holds there; the prefixes only grow).  ``hint``, an index
-        to try first (the entry of the node's parent: moves stay in its ring or go to lower
-        ones), only narrows the search, galloping down from it when it holds; the answer is
-        the same as a binary search's."""
+        to try first (the entry of the node's parent: moves mostly stay in its entry or go to
+        the one before), only narrows the search: the entry before the hint is tried first,
+        then the hint; below them the search gallops down, above them it bisects.  The answer
+        is the same as a plain binary search's."""
         covers, false = self.covers[goal], self.mgr.false
 
         def holds(i: int) -> bool:
@@ -405,18 +406,21 @@ class Extractor:
         if not covers:
             raise _no_answer()
         last = len(covers) - 1
-        lo, hi = 0, last  # the answer is in [lo, hi]
-        if hint is not None and 0 <= hint <= last and holds(hint):
-            hi, step = hint, 1
-            while hi - step >= 0 and holds(hi - step):
-                hi -= step
-                step *= 2
-            lo = max(hi - step + 1, 0)  # hi - step fails (or is below 0)
-        else:
-            if hint is not None and 0 <= hint <= last:
+        lo, hi = 0, last  # the answer is in [lo, hi] if the union holds at hi
+        known = False  # whether it is known to hold at hi
+        if hint is not None and 0 <= hint <= last:
+            if hint > 0 and holds(hint - 1):
+                hi, step, known = hint - 1, 1, True
+                while hi - step >= 0 and holds(hi - step):
+                    hi -= step
+                    step *= 2
+                lo = max(hi - step + 1, 0)  # hi - step fails (or is below 0)
+            elif holds(hint):
+                return hint  # and hint - 1 fails
+            else:
                 lo = hint + 1
-            if lo > last or not holds(last):
-                raise _no_answer()
+        if not known and (lo > last or not holds(last)):
+            raise _no_answer()
         while lo < hi:
             mid = (lo + hi) // 2
             if not holds(mid):
