@@ -101,8 +101,9 @@ class _Inputs:
     """The inputs' labels in label order."""
 
 
-_Successor = tuple[tuple[bool, ...], tuple[tuple[bool, ...], int], int]
-"""A successor: its state's bits, its key (masked bits, goal) and its goal."""
+_Successor = tuple[tuple[bool, ...], int, int]
+"""A successor: its state's bits, the number of its key (masked bits, goal: see
+:meth:`Extractor._key_id`) and its goal."""
 
 
 class Extractor:
@@ -223,6 +224,7 @@ class Extractor:
         the two-obstacle joint belief game)."""
         self._pick_memo: dict[Function, tuple[bool, ...]] = {}
         self._answer_memo: dict[tuple[Function, Function, int], dict[_Input, _Successor]] = {}
+        self._key_ids: dict[tuple[tuple[bool, ...], int], int] = {}
         """Per (options, towards, goal), the successor each input is answered with.  Nodes
         share few distinct cofactored (options, towards) pairs (254 for 24,998 nodes on the
         two-obstacle joint belief game), so most answers are looked up, not computed."""
@@ -399,9 +401,20 @@ class Extractor:
         then the hint; below them the search gallops down, above them it bisects.  The answer
         is the same as a plain binary search's."""
         covers, false = self.covers[goal], self.mgr.false
+        first, by_env, sys_values = self._first, self._by_env, self._all_sys_get(state)
 
         def holds(i: int) -> bool:
-            return bool(self._at(("cover", goal, i), covers[i], state, chi_env) != false)
+            """Whether union i holds at the state: :meth:`_at`'s answer, looked up in its
+            caches directly when they have it (most checks)."""
+            key = ("cover", goal, i)
+            g = first.get((key, sys_values))
+            if g is not None:
+                if g == false:
+                    return False
+                found = by_env.get((g, chi_env))
+                if found is not None:
+                    return bool(found != false)
+            return bool(self._at(key, covers[i], state, chi_env) != false)
 
         if not covers:
             raise _no_answer()
@@ -497,7 +510,13 @@ class Extractor:
                 raise _no_answer()
             answer, reached = self._pick(here), False
         new_goal = (goal + 1) % len(self.entries) if reached else goal
-        return inp.key + answer, (inp.masked + answer, new_goal), new_goal
+        return inp.key + answer, self._key_id((inp.masked + answer, new_goal)), new_goal
+
+    def _key_id(self, key: tuple[tuple[bool, ...], int]) -> int:
+        """A number for a node key (masked state bits, goal), the same for equal keys: edges
+        find their successors by it (a small int hashes faster than the key, and each key is
+        numbered once per answer, not once per edge)."""
+        return self._key_ids.setdefault(key, len(self._key_ids))
 
     def initial_states(self) -> list[dict[int, bool]]:
         sym, mgr = self.sym, self.mgr
@@ -521,7 +540,8 @@ class Extractor:
         sym = self.sym
         cur_bits = self.env_cur_bits + self.sys_cur_bits
         # a successor's current bits are the input's and the answer's next bits, in this order
-        index: dict[tuple[tuple[bool, ...], int], int] = {}
+        index: dict[int, int] = {}
+        """Node by the number of its key (:meth:`_key_id`)."""
         states: list[tuple[bool, ...]] = []
         goals: list[int] = []
         allows: list[_Inputs | None] = []
@@ -554,7 +574,8 @@ class Extractor:
             bits = tuple(s[b] for b in cur_bits)
             initial.append(new(bits, 0, None))
             # successors reach the first initial node of each masked key
-            index.setdefault((self._mask(bits[:n_env]) + bits[n_env:], 0), initial[-1])
+            index.setdefault(self._key_id((self._mask(bits[:n_env]) + bits[n_env:], 0)),
+                             initial[-1])
         done = 0
         while queue:
             n = queue.popleft()
