@@ -667,6 +667,11 @@ def minimise(machine: Machine) -> Machine:
     else:
         block = [ids.setdefault(vals, len(ids)) for vals in machine.values]
     count = len(ids)
+    if count == machine.num_nodes:  # every node its own block already: nothing merges
+        return Machine(variables=machine.variables, inputs=machine.inputs,
+                       outputs=machine.outputs, values=machine.values, goal=machine.goal,
+                       edges=machine.edges, initial=tuple(dict.fromkeys(machine.initial)),
+                       transient=machine.transient)
     # a node's signature is its block, its labels (one id per distinct label sequence) and its
     # successors' blocks: as fine a partition as (block, ((label, successor's block), ...))
     labels: dict[tuple[tuple[Value, ...], ...], int] = {}
