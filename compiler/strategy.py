@@ -224,10 +224,11 @@ class Extractor:
         the two-obstacle joint belief game)."""
         self._pick_memo: dict[Function, tuple[bool, ...]] = {}
         self._answer_memo: dict[tuple[Function, Function, int], dict[_Input, _Successor]] = {}
-        self._key_ids: dict[tuple[tuple[bool, ...], int], int] = {}
         """Per (options, towards, goal), the successor each input is answered with.  Nodes
         share few distinct cofactored (options, towards) pairs (254 for 24,998 nodes on the
         two-obstacle joint belief game), so most answers are looked up, not computed."""
+        self._key_ids: dict[tuple[tuple[bool, ...], int], int] = {}
+        """Node keys (masked state bits, goal) numbered as answers meet them."""
         self._input_records: dict[tuple[bool, ...], _Input] = {}
         self.entry_found = -1
         self._label_layout = self._layout(self.env_names, self.env_next_bits, primed=True)
