@@ -217,9 +217,12 @@ def main(quick: bool) -> str:
         lines.append(f"- joint / individual synthesis time (encode + solve, strategy recorded): "
                      f"{synthesis(joint):.1f} s / {synthesis(indiv):.1f} s = {ratio:.0%}; the "
                      f"solve alone {solve_ratio:.0%}; end to end {e2e_ratio:.0%} (thesis: "
-                     f"{THESIS_JOINT_RATIO:.0%}; reproduced only where at or below it).  The "
-                     "encode phase includes the order race: the static order's probe runs while "
-                     "the child sifts and stops when it is done, then the sifted order's probe")
+                     f"{THESIS_JOINT_RATIO:.0%}; reproduced only where at or below it).  Each "
+                     "phase is the process's whose machine came first: in this process the "
+                     "encode phase "
+                     "includes the order race (the static order's probe runs while the child "
+                     "sifts and stops when it is done, then the sifted order's probe); in the "
+                     "rival, the sifting after the build")
     else:
         lines.append("- two-obstacle figures: not measured in --quick mode (minutes each)")
     lines += ["", "## Measurements", "", "| game | seconds (median) | realizable | repeats |",
