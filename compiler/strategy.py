@@ -696,8 +696,11 @@ def minimise(machine: Machine) -> Machine:
         first.setdefault(order[block[n]], n)
     count = len(first)
     reps = [first[b] for b in range(count)]
-    goal = [min(machine.goal[n] for n in range(machine.num_nodes) if order[block[n]] == b)
-            for b in range(count)] if count < 2000 else [machine.goal[r] for r in reps]
+    goal = [machine.goal[r] for r in reps]
+    for n in range(machine.num_nodes):  # the least goal index of each block's nodes
+        b = order[block[n]]
+        if machine.goal[n] < goal[b]:
+            goal[b] = machine.goal[n]
     return Machine(
         variables=machine.variables,
         inputs=machine.inputs,

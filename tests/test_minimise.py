@@ -67,3 +67,19 @@ def test_minimise_extracted_machines_like_plain_refinement(game, merge) -> None:
         return
     machine, _ = extract(res.solution, merge_transient=merge)
     assert minimise(machine) == minimise_plain(machine)
+
+
+def test_a_merged_block_keeps_its_least_goal_in_large_machines_too() -> None:
+    """2,500 pairs of equivalent nodes, the first of each with goal 1, the second with 0: every
+    merged node has goal 0 (the rule once held only below 2,000 blocks)."""
+    pairs = 2_500
+    variables = (Variable("x", IntDomain(0, 1), "env"), Variable("y", IntDomain(0, pairs), "sys"))
+    values = tuple((0, k // 2) for k in range(2 * pairs))
+    edges = tuple((((0,), k),) for k in range(2 * pairs))  # each node loops on itself
+    machine = Machine(variables=variables, inputs=("x",), outputs=("y",), values=values,
+                      goal=tuple(1 - k % 2 for k in range(2 * pairs)), edges=edges,
+                      initial=(0,))
+    small = minimise(machine)
+    assert small.num_nodes == pairs
+    assert set(small.goal) == {0}
+    assert small.edges == tuple((((0,), b),) for b in range(pairs))
