@@ -26,6 +26,7 @@ from stride.compiler.ir import (
     Var,
     Xor,
 )
+from stride.compiler.ir import children as ir_children
 
 
 class EvaluationError(Exception):
@@ -48,18 +49,10 @@ def children(e: Expr) -> tuple[Expr, ...]:
         return (e.arg,)  # type: ignore[union-attr]
     if t is Ite:
         return (e.cond, e.then, e.orelse)  # type: ignore[union-attr]
-    match e:  # subclasses
-        case Const() | Var():
-            return ()
-        case Not(a):
-            return (a,)
-        case And(args) | Or(args):
-            return args
-        case Implies(a, b) | Iff(a, b) | Xor(a, b) | Compare(_, a, b) | Add(a, b) | Sub(a, b):
-            return (a, b)
-        case Ite(c, a, b):
-            return (c, a, b)
-    raise EvaluationError(f"not an expression: {e!r}")
+    try:  # subclasses: the IR's own operand rule
+        return ir_children(e)
+    except TypeError:
+        raise EvaluationError(f"not an expression: {e!r}") from None
 
 
 def subexpressions(e: Expr) -> list[Expr]:
