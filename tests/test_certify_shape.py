@@ -149,3 +149,22 @@ def test_an_assumption_reading_a_next_output_is_a_diagnostic() -> None:
     with pytest.raises(CertificationError,
                        match="cannot certify 'mixed': 'heading'' may not be read here"):
         certify(bad, m)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("change", ["longer", "shorter"])
+def test_a_label_with_other_than_one_value_per_input(change: str) -> None:
+    """A label with a value too many agrees with its input on every input yet compares
+    unequal to it: the node would lose that input silently (found in review)."""
+    _, m = mixed()
+    n = busy(m)
+    row = list(m.edges[n])
+    label = row[1][0]
+    row[1] = ((*label, "junk") if change == "longer" else label[:-1], row[1][1])
+    rejected(with_edges(m, n, row), f"edge label at node {n} with other than")
+
+
+@pytest.mark.parametrize("field", ["edges", "goal"])
+def test_per_node_lists_of_unequal_lengths(field: str) -> None:
+    _, m = mixed()
+    shorter = replace(m, **{field: getattr(m, field)[:-1]})
+    rejected(shorter, "node valuations")

@@ -180,6 +180,9 @@ class _Certifier:
         if read:
             raise self.fail(f"declares the input '{read[0]}' transient, but a formula of ρe, "
                             "ρs or the liveness sections reads its current value")
+        if len(m.edges) != len(m.values) or len(m.goal) != len(m.values):
+            raise self.fail(f"has {len(m.values)} node valuations, {len(m.edges)} edge lists "
+                            f"and {len(m.goal)} goals (one each per node)")
         try:
             self.cols = self.table.columns(m.variables, m.values)
         except EvaluationError as err:
@@ -197,6 +200,15 @@ class _Certifier:
                                     return_index=True, return_inverse=True)
         which = which.reshape(-1).astype(np.int64)
         objects: list[tuple[object, ...]] = [edge_labels[e] for e in first.tolist()]
+        # a label holds one value per input, no more and no fewer (tuple equality below
+        # would otherwise tell apart labels that agree on every input)
+        n_in = sum(1 for v in m.variables if v.owner == "env")
+        malformed = np.asarray([not isinstance(lbl, tuple) or len(lbl) != n_in
+                                for lbl in objects], dtype=np.bool_)
+        if total and malformed.any():
+            e = int(np.flatnonzero(malformed[which])[0])
+            raise self.fail(f"has an edge label at node {int(src_arr[e])} with other than "
+                            f"{n_in} values, one per input: {edge_labels[e]!r}")
         # the first node with two edges for one input (equal labels, whichever objects) or an
         # edge to a missing node, in node order (the repeat first at one node)
         alike: dict[tuple[object, ...], int] = {}
@@ -376,7 +388,11 @@ class _Certifier:
             allowed = mgr.and_exists(part, prefix[-1], env_bits) if prefix else part
             count = counts.get(allowed)
             if count is None:
-                count = counts[allowed] = mgr.sat_count(allowed, every) >> spare
+                full = mgr.sat_count(allowed, every)
+                if full % (1 << spare):  # it reads a current bit outside the key after all
+                    raise self.fail("cannot be checked for completeness: the certifier's own "
+                                    "encoding of ρe reads a current bit its node keys miss")
+                count = counts[allowed] = full >> spare
             key_count[k] = count
         have = np.asarray([len(self.m.edges[n]) for n in self.reach_nodes], dtype=np.int64)
         wrong = np.flatnonzero(key_count[which] != have)
