@@ -70,11 +70,17 @@ def wanted(game: Game, backend: str, ordering: str) -> bool:
             and len(game.env_safety) + len(game.sys_safety) >= EARLY_SIFT_CONJUNCTS)
 
 
-def rival_main(game: Game, init: str, minimised: bool) -> RivalResult | None:
+def rival_main(game: Game, init: str, minimised: bool,
+               parent: int | None = None) -> RivalResult | None:
     """The rival's work: sift after the build, encode, solve, extract (and minimise); ``None``
     when unrealizable or when anything failed (this process then finishes on its own and
-    reports it)."""
+    reports it).  ``parent``: the process id to outlive not; the solver gives up when it is
+    gone (where the kernel cannot be asked to end the rival with it)."""
     resource.setrlimit(resource.RLIMIT_CPU, (RIVAL_CPU_SECONDS, RIVAL_CPU_SECONDS + 1))
+
+    def orphaned() -> bool:
+        return parent is not None and os.getppid() != parent
+
     try:
         from stride.compiler.encode import encode
         from stride.compiler.order import sifted_levels
@@ -86,11 +92,17 @@ def rival_main(game: Game, init: str, minimised: bool) -> RivalResult | None:
         levels = sifted_levels(game, during_build=False)
         sym = encode(game, game_manager(game, "oxidd", None), levels=levels)
         t1 = time.perf_counter()
-        solution = solve(sym, init=InitSemantics(init), strategy=True, reachable=True)
+        solution = solve(sym, init=InitSemantics(init), strategy=True, reachable=True,
+                         stop=orphaned)
         t2 = time.perf_counter()
         if not solution.realizable:
             return None
-        machine, _ = extract(solution)
+
+        def progress(_: str) -> None:
+            if orphaned():
+                raise SystemExit(0)
+
+        machine, _ = extract(solution, progress)
         if minimised:
             machine = minimise(machine)
         return RivalResult(machine, {"encode": t1 - t0, "solve": t2 - t1,
@@ -109,10 +121,11 @@ class Rival:
 
     def __init__(self, game: Game, init: InitSemantics, minimised: bool) -> None:
         self.started = time.perf_counter()
+        blob = pickle.dumps((game, init.value, minimised, os.getpid()),
+                            protocol=pickle.HIGHEST_PROTOCOL)
         self._proc = subprocess.Popen(
             [sys.executable, "-m", "stride.compiler.portfolio"], stdin=subprocess.PIPE,
             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
-        blob = pickle.dumps((game, init.value, minimised), protocol=pickle.HIGHEST_PROTOCOL)
         self._writer = threading.Thread(target=self._send, args=(blob,), daemon=True)
         self._writer.start()  # the child reads it once its imports are done
         self._result: RivalResult | None = None
@@ -162,6 +175,22 @@ class Rival:
                     pass
 
 
+def _die_with(parent: int) -> None:
+    """Ask Linux to kill this process when its parent dies (``PR_SET_PDEATHSIG``), so that a
+    compile killed by a signal leaves no rival behind; elsewhere the solver's and extraction's
+    checks of the parent's id end it."""
+    try:
+        import ctypes
+        import signal
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # the parent died before the request
+        os._exit(0)
+
+
 def _main() -> None:
     """The rival process: game in on stdin, result out on stdout.  Standard output is
     moved aside first so that nothing printed on the way can corrupt the result."""
@@ -169,8 +198,9 @@ def _main() -> None:
     os.dup2(2, 1)
     from stride.compiler import portfolio  # this file runs as __main__: pickle the real class
 
-    game, init, minimised = pickle.load(sys.stdin.buffer)
-    result = portfolio.rival_main(game, init, minimised)
+    game, init, minimised, parent = pickle.load(sys.stdin.buffer)
+    _die_with(parent)
+    result = portfolio.rival_main(game, init, minimised, parent)
     try:
         out.write(pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL))
         out.close()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import pickle
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -51,12 +52,16 @@ def compile_game(game: Game, name: str, provenance: Provenance, *,
     order and keep the first machine (:mod:`stride.compiler.portfolio`; the same machine
     either way, certified here)."""
     opponent: Rival | None = None
-    if rival and wanted(game, backend, ordering):
-        opponent = Rival(game, init, minimised)
-        if progress:
-            progress("rival: a second process compiles the game under the order sifted after "
-                     "the build; the first machine wins")
     try:
+        if rival and wanted(game, backend, ordering):
+            try:
+                opponent = Rival(game, init, minimised)
+            except (OSError, pickle.PicklingError, TypeError, AttributeError) as err:
+                if progress:  # the rival is an optimisation: compile without it
+                    progress(f"rival: not started ({err})")
+            if opponent is not None and progress:
+                progress("rival: a second process compiles the game under the order sifted "
+                         "after the build; the first machine wins")
         stop = opponent.ready if opponent is not None else None
         try:
             res = check(game, backend=backend, init=init, ordering=ordering, strategy=True,
