@@ -186,7 +186,7 @@ def main(quick: bool) -> str:
                                               for r in done]
         for name, r in runs.items():
             rows.append((f"{name}, end to end (certified C + Python)", float(r["seconds"]),  # type: ignore[arg-type]
-                         bool(r["realizable"]), 1))
+                         bool(r["realizable"]), len(r.get("all_seconds", [0]))))  # type: ignore[arg-type]
 
     lines += ["## Targets", ""]
     speed = SLUGS_BELIEF_SECONDS / t_import
