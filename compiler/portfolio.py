@@ -74,8 +74,8 @@ def rival_main(game: Game, init: str, minimised: bool,
                parent: int | None = None) -> RivalResult | None:
     """The rival's work: sift after the build, encode, solve, extract (and minimise); ``None``
     when unrealizable or when anything failed (this process then finishes on its own and
-    reports it).  ``parent``: the process id to outlive not; the solver gives up when it is
-    gone (where the kernel cannot be asked to end the rival with it)."""
+    reports it).  ``parent``: the id of the process that started the rival; once that process
+    is gone, the solver and extraction give up (a second guard beside :func:`_die_with`)."""
     resource.setrlimit(resource.RLIMIT_CPU, (RIVAL_CPU_SECONDS, RIVAL_CPU_SECONDS + 1))
 
     def orphaned() -> bool:
