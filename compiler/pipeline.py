@@ -225,12 +225,17 @@ def state_bits(game: Game) -> int:
     return sum(bits_for(v.domain) for v in game.variables)
 
 
+def many_conjuncts(game: Game) -> bool:
+    """The game has :data:`EARLY_SIFT_CONJUNCTS` safety conjuncts or more: generated
+    case-by-case tables and the belief games' per-cell rules (hand-written games have tens)."""
+    return len(game.env_safety) + len(game.sys_safety) >= EARLY_SIFT_CONJUNCTS
+
+
 def large_game(game: Game) -> bool:
     """The games sized as large: those with :data:`EARLY_SIFT_CONJUNCTS` safety conjuncts or
     more (generated case-by-case tables and the belief games' per-cell rules; hand-written
     games have tens), or whose state takes :data:`LARGE_GAME_STATE_BITS` bits or more."""
-    return (len(game.env_safety) + len(game.sys_safety) >= EARLY_SIFT_CONJUNCTS
-            or state_bits(game) >= LARGE_GAME_STATE_BITS)
+    return many_conjuncts(game) or state_bits(game) >= LARGE_GAME_STATE_BITS
 
 
 def game_manager(game: Game, backend: str, reordering: bool | None) -> Manager:
@@ -376,7 +381,7 @@ def early_sift_search(game: Game, backend: str, reordering: bool | None) -> Sift
     it creates its BDD manager, so the child is forked before OxiDD starts any thread."""
     if backend == "cudd" and reordering is not False:
         return None
-    if len(game.env_safety) + len(game.sys_safety) < EARLY_SIFT_CONJUNCTS:
+    if not many_conjuncts(game):
         return None
     return SiftSearch(game, SIFT_SECONDS)
 

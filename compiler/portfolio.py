@@ -64,10 +64,10 @@ def wanted(game: Game, backend: str, ordering: str) -> bool:
     """A rival pays off where the order race starts its sifting early (the large games, with
     :data:`~stride.compiler.pipeline.EARLY_SIFT_CONJUNCTS` safety conjuncts or more), on oxidd
     with the ``auto`` order, and only with a second core to run on."""
-    from stride.compiler.pipeline import EARLY_SIFT_CONJUNCTS
+    from stride.compiler.pipeline import many_conjuncts
 
     return (backend == "oxidd" and ordering == "auto" and (os.cpu_count() or 1) >= 2
-            and len(game.env_safety) + len(game.sys_safety) >= EARLY_SIFT_CONJUNCTS)
+            and many_conjuncts(game))
 
 
 def rival_main(game: Game, init: str, minimised: bool,

@@ -202,7 +202,8 @@ class _Certifier:
         objects: list[tuple[object, ...]] = [edge_labels[e] for e in first.tolist()]
         # a label holds one value per input, no more and no fewer (tuple equality below
         # would otherwise tell apart labels that agree on every input)
-        n_in = sum(1 for v in m.variables if v.owner == "env")
+        in_pos = [k for k, v in enumerate(m.variables) if v.owner == "env"]
+        n_in = len(in_pos)
         malformed = np.asarray([not isinstance(lbl, tuple) or len(lbl) != n_in
                                 for lbl in objects], dtype=np.bool_)
         if total and malformed.any():
@@ -242,7 +243,6 @@ class _Certifier:
         dst = dst_arr.tolist()
         src = src_arr.tolist()
         self.start, self.target = start, dst
-        in_pos = [k for k, v in enumerate(m.variables) if v.owner == "env"]
         label_of: dict[str, npt.NDArray[np.int64]] = {}
         """Per transient input, its value in each edge's label (its next value on the edge)."""
         for j, p in enumerate(in_pos):
